@@ -1,0 +1,226 @@
+//! Wavefront OBJ reading and writing that keeps quads, groups and UVs.
+//!
+//! Only what garments and bodies need is read: `v`, `vt`, `f`, `g`/`o`. Normals (`vn`)
+//! are skipped (nuno recomputes them every frame); materials, smoothing groups and
+//! lines are ignored. Polygons with more than four corners are split into a triangle
+//! fan, and the count is reported in [`ObjReport`]. Every error names the file and the
+//! 1-based line.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::{Face, LengthUnit, MeshError, PolyMesh, Vec2, Vec3};
+
+/// How to read an OBJ file.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ObjReadOptions {
+    /// The unit the file's coordinates are in; positions are converted to metres.
+    pub unit: LengthUnit,
+}
+
+/// What the reader met besides the mesh.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ObjReport {
+    /// Polygons of five or more corners that were split into triangle fans.
+    pub ngons_split: usize,
+    /// Lines of kinds the reader skips (`vn`, `l`, `usemtl`, `s`, `mtllib`, …).
+    pub lines_skipped: usize,
+}
+
+/// Reads an OBJ file into a mesh (metres).
+pub fn read_obj(path: &Path, opts: ObjReadOptions) -> Result<(PolyMesh, ObjReport), MeshError> {
+    let text = std::fs::read_to_string(path).map_err(|source| MeshError::Io { path: path.to_owned(), source })?;
+    parse_obj(&text, path, opts)
+}
+
+/// Parses OBJ text; `source` names it in errors.
+pub fn parse_obj(text: &str, source: &Path, opts: ObjReadOptions) -> Result<(PolyMesh, ObjReport), MeshError> {
+    let err = |line: usize, message: String| MeshError::Obj { path: PathBuf::from(source), line, message };
+    let scale = opts.unit.metres_per_unit();
+    let mut mesh = PolyMesh::default();
+    let mut report = ObjReport::default();
+    let mut current_group: Option<u32> = None;
+    let mut any_uv_face = false;
+    let mut corners: Vec<(u32, Option<u32>)> = Vec::with_capacity(8);
+    for (ln0, raw) in text.lines().enumerate() {
+        let ln = ln0 + 1;
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let mut it = line.split_ascii_whitespace();
+        let Some(tag) = it.next() else { continue };
+        match tag {
+            "v" => {
+                let mut c = [0.0f32; 3];
+                for (k, slot) in c.iter_mut().enumerate() {
+                    let tok = it.next().ok_or_else(|| err(ln, format!("vertex needs 3 coordinates, found {k}")))?;
+                    *slot = parse_f32(tok).ok_or_else(|| err(ln, format!("bad coordinate {tok:?}")))?;
+                }
+                if !c.iter().all(|x| x.is_finite()) {
+                    return Err(err(ln, format!("non-finite vertex coordinate {c:?}")));
+                }
+                mesh.positions.push(Vec3::new(c[0], c[1], c[2]) * scale);
+            }
+            "vt" => {
+                let mut c = [0.0f32; 2];
+                for (k, slot) in c.iter_mut().enumerate() {
+                    let tok =
+                        it.next().ok_or_else(|| err(ln, format!("texture coordinate needs 2 values, found {k}")))?;
+                    *slot = parse_f32(tok).ok_or_else(|| err(ln, format!("bad texture coordinate {tok:?}")))?;
+                }
+                mesh.uvs.push(Vec2::new(c[0], c[1]));
+            }
+            "f" => {
+                corners.clear();
+                for tok in it {
+                    corners.push(parse_corner(tok, mesh.positions.len(), mesh.uvs.len()).map_err(|m| err(ln, m))?);
+                }
+                if corners.len() < 3 {
+                    return Err(err(ln, format!("face needs at least 3 corners, found {}", corners.len())));
+                }
+                let has_uv = corners[0].1.is_some();
+                if corners.iter().any(|c| c.1.is_some() != has_uv) {
+                    return Err(err(ln, "face mixes corners with and without texture coordinates".into()));
+                }
+                if has_uv != any_uv_face && !mesh.faces.is_empty() {
+                    return Err(err(ln, "some faces have texture coordinates and others do not".into()));
+                }
+                any_uv_face = has_uv;
+                let v: Vec<u32> = corners.iter().map(|c| c.0).collect();
+                let t: Vec<u32> = corners.iter().filter_map(|c| c.1).collect();
+                let group = *current_group.get_or_insert_with(|| {
+                    mesh.group_names.push("default".into());
+                    0
+                });
+                let mut push = |vi: &[u32], ti: &[u32]| {
+                    // Validity of the slice length is guaranteed by the callers below.
+                    if let Some(f) = Face::from_slice(vi) {
+                        mesh.faces.push(f);
+                        if let Some(ft) = Face::from_slice(ti) {
+                            mesh.face_uvs.push(ft);
+                        }
+                        mesh.face_groups.push(group);
+                    }
+                };
+                if v.len() <= 4 {
+                    push(&v, &t);
+                } else {
+                    report.ngons_split += 1;
+                    for k in 1..v.len() - 1 {
+                        let tri_t: Vec<u32> = if has_uv { vec![t[0], t[k], t[k + 1]] } else { vec![] };
+                        push(&[v[0], v[k], v[k + 1]], &tri_t);
+                    }
+                }
+            }
+            "g" | "o" => {
+                let name = it.collect::<Vec<_>>().join(" ");
+                let name = if name.is_empty() { "default".to_owned() } else { name };
+                let idx = match mesh.group_names.iter().position(|n| *n == name) {
+                    Some(i) => i,
+                    None => {
+                        mesh.group_names.push(name);
+                        mesh.group_names.len() - 1
+                    }
+                };
+                current_group = Some(idx as u32);
+            }
+            "vn" | "vp" | "l" | "p" | "usemtl" | "mtllib" | "s" | "cstype" | "deg" | "curv" | "surf" => {
+                report.lines_skipped += 1;
+            }
+            other => return Err(err(ln, format!("unknown statement {other:?}"))),
+        }
+    }
+    if !any_uv_face {
+        mesh.face_uvs.clear();
+    }
+    if mesh.group_names.len() == 1 && mesh.group_names[0] == "default" {
+        mesh.group_names.clear();
+        mesh.face_groups.clear();
+    }
+    Ok((mesh, report))
+}
+
+fn parse_f32(tok: &str) -> Option<f32> {
+    tok.parse::<f32>().ok()
+}
+
+/// Parses `v`, `v/t`, `v//n` or `v/t/n` with 1-based or negative (relative) indices.
+fn parse_corner(tok: &str, n_v: usize, n_t: usize) -> Result<(u32, Option<u32>), String> {
+    let mut parts = tok.split('/');
+    let v = resolve(parts.next().unwrap_or(""), n_v, "vertex")?;
+    let t = match parts.next() {
+        Some("") | None => None,
+        Some(s) => Some(resolve(s, n_t, "texture coordinate")?),
+    };
+    Ok((v, t))
+}
+
+fn resolve(s: &str, n: usize, what: &str) -> Result<u32, String> {
+    let i: i64 = s.parse().map_err(|_| format!("bad {what} index {s:?}"))?;
+    let idx = if i > 0 { i - 1 } else { n as i64 + i };
+    if i == 0 || idx < 0 || idx >= n as i64 {
+        return Err(format!("{what} index {i} out of range (defined so far: {n})"));
+    }
+    Ok(idx as u32)
+}
+
+/// How to write an OBJ file.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ObjWriteOptions<'a> {
+    /// The unit to write coordinates in.
+    pub unit: LengthUnit,
+    /// Per-vertex normals to write as `vn` (one per vertex), if any.
+    pub normals: Option<&'a [Vec3]>,
+}
+
+/// Writes a mesh as OBJ (quads stay quads; UVs and groups are kept).
+pub fn write_obj(out: &mut impl Write, mesh: &PolyMesh, opts: ObjWriteOptions<'_>) -> std::io::Result<()> {
+    let s = 1.0 / opts.unit.metres_per_unit();
+    let mut w = std::io::BufWriter::new(out);
+    writeln!(w, "# written by nuno-mesh")?;
+    for p in &mesh.positions {
+        writeln!(w, "v {} {} {}", p.x * s, p.y * s, p.z * s)?;
+    }
+    for t in &mesh.uvs {
+        writeln!(w, "vt {} {}", t.x, t.y)?;
+    }
+    let normals = opts.normals.filter(|n| n.len() == mesh.positions.len());
+    if let Some(ns) = normals {
+        for n in ns {
+            writeln!(w, "vn {} {} {}", n.x, n.y, n.z)?;
+        }
+    }
+    let with_uv = mesh.face_uvs.len() == mesh.faces.len() && !mesh.face_uvs.is_empty();
+    let mut group = u32::MAX;
+    for (fi, f) in mesh.faces.iter().enumerate() {
+        if let Some(&g) = mesh.face_groups.get(fi)
+            && g != group
+        {
+            group = g;
+            writeln!(w, "g {}", mesh.group_names.get(g as usize).map_or("default", String::as_str))?;
+        }
+        write!(w, "f")?;
+        for (k, &v) in f.vertices().iter().enumerate() {
+            let v = v + 1;
+            match (with_uv, normals.is_some()) {
+                (true, true) => write!(w, " {v}/{}/{v}", mesh.face_uvs[fi].vertices()[k] + 1)?,
+                (true, false) => write!(w, " {v}/{}", mesh.face_uvs[fi].vertices()[k] + 1)?,
+                (false, true) => write!(w, " {v}//{v}")?,
+                (false, false) => write!(w, " {v}")?,
+            }
+        }
+        writeln!(w)?;
+    }
+    w.flush()
+}
+
+/// Writes a mesh as OBJ to a file, creating parent folders.
+pub fn write_obj_file(path: &Path, mesh: &PolyMesh, opts: ObjWriteOptions<'_>) -> Result<(), MeshError> {
+    let io = |source| MeshError::Io { path: path.to_owned(), source };
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    let mut f = std::fs::File::create(path).map_err(io)?;
+    write_obj(&mut f, mesh, opts).map_err(io)
+}

@@ -1,0 +1,85 @@
+//! Test helpers shared by nuno's crates (a dev-dependency only; never in a library's
+//! normal dependencies).
+//!
+//! - [`shared_data`]: the real third-party data (`../shared/data` beside the checkout,
+//!   or `$NUNO_DATA`). Tests that need it fail with a message saying where it was
+//!   looked for: a test that silently passes without its data cannot fail.
+//! - [`testdata`]: the project's own `testdata/` folder (scenes, goldens, tolerances).
+//! - [`golden`]: compare text output with a stored golden; re-bless only with
+//!   `NUNO_BLESS=1` (what `cargo xtask golden --bless` sets), never automatically.
+
+use std::path::{Path, PathBuf};
+
+/// The workspace root (the folder holding the top `Cargo.toml`).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .unwrap_or_else(|_| Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
+}
+
+/// A path under the shared real data (`$NUNO_DATA`, default `<root>/../shared/data`).
+///
+/// # Panics
+/// When the data folder does not exist, with a message naming where it was looked for.
+pub fn shared_data(rel: &str) -> PathBuf {
+    let base =
+        std::env::var_os("NUNO_DATA").map(PathBuf::from).unwrap_or_else(|| workspace_root().join("../shared/data"));
+    assert!(
+        base.is_dir(),
+        "real test data not found at {}; put the shared data there or set NUNO_DATA",
+        base.display()
+    );
+    let p = base.join(rel);
+    assert!(p.exists(), "shared data file {} is missing", p.display());
+    p
+}
+
+/// A path under the project's `testdata/` folder.
+pub fn testdata(rel: &str) -> PathBuf {
+    workspace_root().join("testdata").join(rel)
+}
+
+/// A scratch folder under `target/test-output/<name>`, emptied first.
+pub fn scratch_dir(name: &str) -> PathBuf {
+    let dir = workspace_root().join("target/test-output").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("cannot create {}: {e}", dir.display()));
+    dir
+}
+
+/// True when goldens should be rewritten (`NUNO_BLESS=1`).
+pub fn blessing() -> bool {
+    std::env::var("NUNO_BLESS").is_ok_and(|v| v == "1")
+}
+
+/// Compares `actual` with `testdata/golden/<name>`; with `NUNO_BLESS=1` rewrites it.
+///
+/// On mismatch, writes the actual text to `target/golden-actual/<name>` and panics
+/// with the first differing line.
+pub fn golden(name: &str, actual: &str) {
+    let path = testdata("golden").join(name);
+    if blessing() {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        }
+        std::fs::write(&path, actual).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        return;
+    }
+    let expected = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!("golden {} unreadable ({e}); create it with `cargo xtask golden --bless`", path.display())
+    });
+    if expected != actual {
+        let out = workspace_root().join("target/golden-actual").join(name);
+        if let Some(dir) = out.parent() {
+            let _ = std::fs::create_dir_all(dir);
+        }
+        let _ = std::fs::write(&out, actual);
+        let line = expected.lines().zip(actual.lines()).position(|(a, b)| a != b).map_or(0, |l| l + 1);
+        panic!(
+            "golden {} differs (first at line {line}); actual written to {}; bless deliberately with `cargo xtask golden --bless`",
+            path.display(),
+            out.display()
+        );
+    }
+}

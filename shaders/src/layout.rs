@@ -1,0 +1,25 @@
+//! `#[repr(C)]` structs shared by WGSL kernels and their CPU twins.
+//!
+//! Rules: only `u32`, `i32`, `f32` and arrays of them; padding is explicit and each
+//! `_pad` field says which WGSL rule forces it. A test checks every struct against the
+//! offsets naga computes from the WGSL.
+
+use bytemuck::{Pod, Zeroable};
+
+/// Uniform parameters of `displace.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct DisplaceParams {
+    /// Number of detail vertices to process.
+    pub n_vertices: u32,
+    /// Uniform-buffer structs are rounded up to a 16-byte multiple.
+    pub _pad0: u32,
+    /// See `_pad0`.
+    pub _pad1: u32,
+    /// See `_pad0`.
+    pub _pad2: u32,
+}
+
+/// A `vec4<f32>` element of a storage array (a 3-vector plus an unused `w`, because
+/// `array<vec3<f32>>` has a 16-byte stride in WGSL anyway).
+pub type GpuVec4 = [f32; 4];
