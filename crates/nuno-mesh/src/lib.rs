@@ -19,6 +19,7 @@
 mod error;
 mod mesh;
 pub mod obj;
+pub mod shapes;
 mod topology;
 mod units;
 

@@ -83,3 +83,80 @@ pub fn golden(name: &str, actual: &str) {
         );
     }
 }
+
+/// Compares named numbers with `testdata/golden/<name>` within the tolerances of
+/// `testdata/golden/TOLERANCES` (lines `key-prefix absolute-tolerance`, the longest
+/// matching prefix wins; keys without one must match to the printed digits). With
+/// `NUNO_BLESS=1` rewrites the golden instead.
+///
+/// On mismatch, writes the actual values to `target/golden-actual/<name>` and panics
+/// listing every key out of tolerance.
+pub fn golden_values(name: &str, values: &[(String, f64)]) {
+    let text: String = values.iter().map(|(k, v)| format!("{k} = {v:.9e}\n")).collect();
+    let path = testdata("golden").join(name);
+    if blessing() {
+        golden(name, &text);
+        return;
+    }
+    let expected = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!("golden {} unreadable ({e}); create it with `cargo xtask golden --bless`", path.display())
+    });
+    let tolerances = read_tolerances();
+    let parse = |s: &str| -> Vec<(String, f64)> {
+        s.lines()
+            .filter_map(|l| l.split_once(" = "))
+            .map(|(k, v)| (k.to_owned(), v.trim().parse::<f64>().unwrap_or(f64::NAN)))
+            .collect()
+    };
+    let want = parse(&expected);
+    let got = parse(&text);
+    let mut bad = Vec::new();
+    if want.iter().map(|w| &w.0).ne(got.iter().map(|g| &g.0)) {
+        bad.push(format!(
+            "keys differ: golden {:?} vs actual {:?}",
+            want.iter().map(|w| &w.0).collect::<Vec<_>>(),
+            got.iter().map(|g| &g.0).collect::<Vec<_>>()
+        ));
+    } else {
+        for ((k, w), (_, g)) in want.iter().zip(&got) {
+            let tol =
+                tolerances.iter().filter(|(p, _)| k.starts_with(p.as_str())).max_by_key(|(p, _)| p.len()).map(|t| t.1);
+            let ok = match tol {
+                Some(t) => (w - g).abs() <= t,
+                None => format!("{w:.9e}") == format!("{g:.9e}"),
+            };
+            if !ok {
+                bad.push(format!(
+                    "{k}: golden {w:.6e}, actual {g:.6e}, tolerance {}",
+                    tol.map_or("exact".into(), |t| t.to_string())
+                ));
+            }
+        }
+    }
+    if !bad.is_empty() {
+        let out = workspace_root().join("target/golden-actual").join(name);
+        if let Some(dir) = out.parent() {
+            let _ = std::fs::create_dir_all(dir);
+        }
+        let _ = std::fs::write(&out, &text);
+        panic!(
+            "golden {} out of tolerance (actual written to {}; bless deliberately with `cargo xtask golden --bless`):\n{}",
+            path.display(),
+            out.display(),
+            bad.join("\n")
+        );
+    }
+}
+
+fn read_tolerances() -> Vec<(String, f64)> {
+    let path = testdata("golden/TOLERANCES");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .map(|l| l.split('#').next().unwrap_or("").trim())
+        .filter(|l| !l.is_empty())
+        .map(|l| {
+            let (k, v) = l.split_once(char::is_whitespace).unwrap_or_else(|| panic!("TOLERANCES: bad line {l:?}"));
+            (k.to_owned(), v.trim().parse().unwrap_or_else(|_| panic!("TOLERANCES: bad tolerance in {l:?}")))
+        })
+        .collect()
+}
