@@ -1,0 +1,295 @@
+use crate::{
+    ClothModel, CoarseError, Contact, Integrator, SimParams, SimStats, SpringKind, State, StrainLimit, Substeps,
+    System, stable_dt,
+};
+
+/// What the caller does around each substep: move kinematic particles before it,
+/// resolve collisions after it. The cloth calls these; it knows nothing of obstacles.
+pub trait StepHook {
+    /// Called before a substep starting at time `t_s` of length `h_s`: set positions and
+    /// velocities of kinematic particles here (they then move along that velocity).
+    fn before_substep(&mut self, t_s: f64, h_s: f32, state: &mut State) {
+        let _ = (t_s, h_s, state);
+    }
+
+    /// Called after a substep ending at `t_s`: project penetrating particles out, fix
+    /// their velocities, and push a [`Contact`] per touching particle into `contacts`
+    /// (cleared before the call); the next substep applies friction at them.
+    fn after_substep(&mut self, t_s: f64, state: &mut State, contacts: &mut Vec<Contact>) {
+        let _ = (t_s, state, contacts);
+    }
+}
+
+/// A hook that does nothing: free cloth in empty space.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoHook;
+
+impl StepHook for NoHook {}
+
+/// What one call to [`Cloth::step`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepReport {
+    /// Substeps planned (before any halving).
+    pub substeps: u32,
+    /// Planned substep length (s).
+    pub substep_s: f32,
+    /// 1 when a substep of this step blew up and the step was redone with halving.
+    pub recoveries: u32,
+    /// Largest structural strain at the end of the step.
+    pub max_strain: f32,
+    /// CG iterations of the last substep (implicit integrator only).
+    pub solver_iterations: u32,
+}
+
+/// One simulated garment: model, state, integrator and the safety net around it.
+#[derive(Debug)]
+pub struct Cloth {
+    model: ClothModel,
+    params: SimParams,
+    state: State,
+    integrator: Box<dyn Integrator>,
+    contacts: Vec<Contact>,
+    saved: State,
+    saved_contacts: Vec<Contact>,
+    time_s: f64,
+    stats: SimStats,
+    dt_scale: f32,
+}
+
+impl Cloth {
+    /// A cloth from a model and an initial state, with the given parameters.
+    pub fn new(model: ClothModel, state: State, params: SimParams) -> Result<Cloth, CoarseError> {
+        params.validate()?;
+        let n_particles = model.n_particles();
+        if state.x.len() != n_particles || state.v.len() != n_particles {
+            return Err(CoarseError::NoSuchParticle { index: state.x.len().max(state.v.len()), n_particles });
+        }
+        if let Some(i) = state.x.iter().chain(&state.v).position(|p| !p.iter().all(|c| c.is_finite())) {
+            return Err(CoarseError::BadParameter {
+                name: if i < n_particles { "state.x" } else { "state.v" },
+                value: f32::NAN,
+                expected: "finite positions and velocities",
+            });
+        }
+        let integrator = params.integrator.build(n_particles, model.springs.len());
+        Ok(Cloth {
+            saved: state.clone(),
+            state,
+            model,
+            params,
+            integrator,
+            contacts: Vec::new(),
+            saved_contacts: Vec::new(),
+            time_s: 0.0,
+            stats: SimStats::default(),
+            dt_scale: 1.0,
+        })
+    }
+
+    /// The particle model.
+    pub fn model(&self) -> &ClothModel {
+        &self.model
+    }
+
+    /// Mutable model (to make particles kinematic, say).
+    pub fn model_mut(&mut self) -> &mut ClothModel {
+        &mut self.model
+    }
+
+    /// Current positions and velocities.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Mutable state, for teleports and hard corrections between steps.
+    pub fn state_mut(&mut self) -> &mut State {
+        &mut self.state
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &SimParams {
+        &self.params
+    }
+
+    /// Contacts found after the last substep.
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Counters since creation.
+    pub fn stats(&self) -> SimStats {
+        self.stats
+    }
+
+    /// How a step of `dt_s` is split: `(substeps, substep length)`.
+    pub fn plan(&self, dt_s: f32) -> (u32, f32) {
+        let dt_s = dt_s.max(0.0);
+        let n = match self.params.substeps {
+            Substeps::Fixed(n) => n.max(1),
+            Substeps::Auto { safety } => {
+                let limit = stable_dt(self.params.integrator, self.model.max_angular_frequency()) * safety;
+                let limit = limit.min(self.params.implicit_max_dt_s.max(1e-6));
+                (dt_s / limit).ceil().clamp(1.0, 100_000.0) as u32
+            }
+        };
+        (n, dt_s / n as f32)
+    }
+
+    /// Advances the cloth by `dt_s` seconds in substeps, calling `hook` around each.
+    ///
+    /// Recovery policy: the state at the start of the step is the last good state. A
+    /// substep that blows up (see [`crate::BlowUpLimits`]) sends the cloth back to it,
+    /// and the whole step is redone with half the substep, as often as `max_halvings`
+    /// allows. (Reverting only the failing substep is not enough: an unstable mode grows
+    /// for several substeps before any bound trips, so the substep before is already
+    /// spoilt.) The reduced substep carries over into the next step and doubles back
+    /// towards the planned one after every step that ran clean, so a scene at the edge
+    /// of stability runs at the step it can take. [`Cloth::stats`] counts detections and
+    /// recoveries. If even the smallest substep fails, the state at the start of the
+    /// step is kept and an error is returned.
+    pub fn step(&mut self, dt_s: f32, hook: &mut dyn StepHook) -> Result<StepReport, CoarseError> {
+        let _span = tracing::trace_span!("coarse_step", n = self.model.n_particles()).entered();
+        if !(dt_s.is_finite() && dt_s >= 0.0) {
+            return Err(CoarseError::BadParameter { name: "dt_s", value: dt_s, expected: "finite and >= 0" });
+        }
+        self.stats.steps += 1;
+        let (n, h_plan) = self.plan(dt_s);
+        let mut report = StepReport { substeps: n, substep_s: h_plan, ..Default::default() };
+        let min_scale = 0.5f32.powi(self.params.blowup.max_halvings as i32);
+        self.saved.copy_from(&self.state);
+        self.saved_contacts.clone_from(&self.contacts);
+        let start_time = self.time_s;
+        let mut blew_up = false;
+        'attempt: loop {
+            let n_sub = ((n as f32) / self.dt_scale).round().max(1.0) as u32;
+            let h = dt_s / n_sub as f32;
+            for _ in 0..n_sub {
+                self.stats.substeps += 1;
+                if let Err(cause) = self.substep(h, hook) {
+                    self.stats.blowups_detected += 1;
+                    self.state.copy_from(&self.saved);
+                    self.contacts.clone_from(&self.saved_contacts);
+                    let failed_at = self.time_s;
+                    self.time_s = start_time;
+                    if self.dt_scale * 0.5 < min_scale {
+                        return Err(CoarseError::Unrecoverable {
+                            time_s: failed_at,
+                            cause,
+                            halvings: self.params.blowup.max_halvings,
+                        });
+                    }
+                    tracing::debug!(time_s = failed_at, %cause, "blow-up; redoing the step with half the substep");
+                    self.dt_scale *= 0.5;
+                    blew_up = true;
+                    continue 'attempt;
+                }
+            }
+            break;
+        }
+        if blew_up {
+            self.stats.recoveries += 1;
+            report.recoveries = 1;
+        } else {
+            self.dt_scale = (self.dt_scale * 2.0).min(1.0);
+        }
+        report.max_strain = self.model.strain_stats(&self.state.x).0;
+        report.solver_iterations = self.integrator.last_solver_iterations();
+        Ok(report)
+    }
+
+    /// The current substep scale (1 unless a recent blow-up halved it).
+    pub fn dt_scale(&self) -> f32 {
+        self.dt_scale
+    }
+
+    fn substep(&mut self, h: f32, hook: &mut dyn StepHook) -> Result<(), String> {
+        hook.before_substep(self.time_s, h, &mut self.state);
+        let sys = System {
+            model: &self.model,
+            gravity: self.params.gravity_m_per_s2,
+            wind: self.params.wind_m_per_s,
+            friction: self.params.friction,
+            contacts: &self.contacts,
+        };
+        self.integrator.step(&sys, &mut self.state, h);
+        if let Some(limit) = self.params.strain_limit {
+            self.stats.strain_corrections += limit_strain(&self.model, &mut self.state, limit);
+        }
+        self.contacts.clear();
+        hook.after_substep(self.time_s + f64::from(h), &mut self.state, &mut self.contacts);
+        self.check()?;
+        self.time_s += f64::from(h);
+        Ok(())
+    }
+
+    /// The blow-up detector: non-finite values, runaway speed, runaway strain.
+    fn check(&self) -> Result<(), String> {
+        let lim = &self.params.blowup;
+        let max_v2 = lim.max_speed_m_per_s * lim.max_speed_m_per_s;
+        for (i, (x, v)) in self.state.x.iter().zip(&self.state.v).enumerate() {
+            if !(x.iter().all(|c| c.is_finite()) && v.iter().all(|c| c.is_finite())) {
+                return Err(format!("particle {i} is not finite"));
+            }
+            if v.norm_squared() > max_v2 {
+                return Err(format!("particle {i} moves at {:.1} m/s", v.norm()));
+            }
+        }
+        for s in &self.model.springs {
+            let l = (self.state.x[s.j as usize] - self.state.x[s.i as usize]).norm();
+            if l > (1.0 + lim.max_strain) * s.rest_length_m && s.kind == SpringKind::Structural {
+                return Err(format!(
+                    "spring {}–{} is stretched to {:.2}× its rest length",
+                    s.i,
+                    s.j,
+                    l / s.rest_length_m
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Provot-style strain limiting over structural springs; returns corrections made.
+fn limit_strain(model: &ClothModel, state: &mut State, limit: StrainLimit) -> u64 {
+    let inv_mass = model.inv_mass();
+    let mut corrections = 0;
+    for _ in 0..limit.iterations {
+        let mut any = false;
+        for s in model.springs.iter().filter(|s| s.kind == SpringKind::Structural) {
+            let (i, j) = (s.i as usize, s.j as usize);
+            let (wi, wj) = (inv_mass[i], inv_mass[j]);
+            let w = wi + wj;
+            if w == 0.0 {
+                continue;
+            }
+            let d = state.x[j] - state.x[i];
+            let l = d.norm();
+            let max_l = (1.0 + limit.max_strain) * s.rest_length_m;
+            if l <= max_l {
+                continue;
+            }
+            let dir = d / l;
+            let excess = (l - max_l) * dir;
+            state.x[i] += (wi / w) * excess;
+            state.x[j] -= (wj / w) * excess;
+            // Remove the separating relative velocity, so the correction does not undo
+            // itself in the next substep.
+            let sep = (state.v[j] - state.v[i]).dot(&dir);
+            if sep > 0.0 {
+                state.v[i] += (wi / w) * sep * dir;
+                state.v[j] -= (wj / w) * sep * dir;
+            }
+            corrections += 1;
+            any = true;
+        }
+        if !any {
+            break;
+        }
+    }
+    corrections
+}

@@ -1,0 +1,212 @@
+use crate::{CoarseError, IntegratorKind, Vec3};
+
+/// The cloth material, as membrane properties independent of mesh resolution.
+///
+/// A spring standing for area `A` with rest length `L` gets `k = E · A / L²`, so on a
+/// regular quad grid a structural spring has `k = E` at any resolution (see
+/// [`crate::ClothModel::from_mesh`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// Mass per area (kg/m²). Default 0.15: a light dress cotton or a blouse poplin
+    /// weighs 100–150 g/m².
+    pub area_density_kg_per_m2: f32,
+    /// Stretch modulus for springs *longer* than rest (N/m). Default 600: real woven
+    /// cloth is stiffer (~10⁴ N/m), but the coarse model caps strain with
+    /// [`StrainLimit`], so this only needs to keep strain small between corrections
+    /// while allowing the few substeps per frame that real time demands.
+    pub stretch_n_per_m: f32,
+    /// Modulus for springs *shorter* than rest (N/m). Default 6 (1% of stretch): the
+    /// coarse cloth may shrink almost freely; the wrinkle stage turns the shrinkage back
+    /// into surface length (M2).
+    pub compress_n_per_m: f32,
+    /// Modulus of the quad-diagonal shear springs (N/m), in both directions. Default 60:
+    /// woven cloth shears far more easily than it stretches.
+    pub shear_n_per_m: f32,
+    /// Modulus of the bending springs (N/m), in both directions. Default 3: enough to
+    /// keep a coarse cage from crumpling into a ball, little enough to drape.
+    pub bend_n_per_m: f32,
+    /// Spring damping as a fraction of each spring's critical damping (dimensionless).
+    /// Default 0.05: takes out particle-scale jitter, keeps the gross swing.
+    pub damping_ratio: f32,
+    /// Linear air drag per area (kg/(m²·s)); force `-c · A · (v - wind)`. Default 0.1:
+    /// slows a falling sheet noticeably only at several m/s.
+    pub air_drag_kg_per_m2_s: f32,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            area_density_kg_per_m2: 0.15,
+            stretch_n_per_m: 600.0,
+            compress_n_per_m: 6.0,
+            shear_n_per_m: 60.0,
+            bend_n_per_m: 3.0,
+            damping_ratio: 0.05,
+            air_drag_kg_per_m2_s: 0.1,
+        }
+    }
+}
+
+impl Material {
+    /// Checks every field is finite and in its physical range.
+    pub fn validate(&self) -> Result<(), CoarseError> {
+        positive("area_density_kg_per_m2", self.area_density_kg_per_m2)?;
+        positive("stretch_n_per_m", self.stretch_n_per_m)?;
+        non_negative("compress_n_per_m", self.compress_n_per_m)?;
+        non_negative("shear_n_per_m", self.shear_n_per_m)?;
+        non_negative("bend_n_per_m", self.bend_n_per_m)?;
+        non_negative("damping_ratio", self.damping_ratio)?;
+        if self.damping_ratio > 2.0 {
+            return Err(bad("damping_ratio", self.damping_ratio, "at most 2 (heavily over-damped)"));
+        }
+        non_negative("air_drag_kg_per_m2_s", self.air_drag_kg_per_m2_s)?;
+        if self.compress_n_per_m > self.stretch_n_per_m {
+            return Err(bad("compress_n_per_m", self.compress_n_per_m, "at most stretch_n_per_m (M2)"));
+        }
+        Ok(())
+    }
+}
+
+/// How many substeps a call to [`crate::Cloth::step`] takes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Substeps {
+    /// Enough that each substep is at most `safety` × the integrator's stable step
+    /// estimate ([`crate::stable_dt`]); at least one.
+    Auto {
+        /// Fraction of the estimated stable step to use (0 < safety ≤ 1).
+        safety: f32,
+    },
+    /// Exactly this many (at least one).
+    Fixed(u32),
+}
+
+/// Post-step strain limiting (Provot 1995): structural springs stretched beyond
+/// `max_strain` are shortened back by moving both ends, a few passes per substep.
+///
+/// This is a hard position correction of the kind the paper relies on (M1): cloth
+/// barely stretches, and softer springs plus a strain cap give that at a step size
+/// real time can afford.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StrainLimit {
+    /// Largest allowed stretch `(l - L) / L` (dimensionless). Default 0.08: the
+    /// acceptance bound is 10%, and a pass does not reach the cap exactly.
+    pub max_strain: f32,
+    /// Gauss–Seidel passes per substep. Default 4.
+    pub iterations: u32,
+}
+
+impl Default for StrainLimit {
+    fn default() -> Self {
+        StrainLimit { max_strain: 0.08, iterations: 4 }
+    }
+}
+
+/// When a substep counts as blown up.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BlowUpLimits {
+    /// A spring stretched beyond this strain (dimensionless) is a blow-up. Default 2.0
+    /// (three times its rest length): no cloth survives that; a stable run with strain
+    /// limiting stays near 0.1.
+    pub max_strain: f32,
+    /// A particle faster than this (m/s) is a blow-up. Default 40: a sprinter's hand
+    /// peaks near 15 m/s; unstable modes grow exponentially past any such bound.
+    pub max_speed_m_per_s: f32,
+    /// How often the substep may be halved before giving up. Default 6 (down to 1/64
+    /// of the planned substep); 0 turns recovery off, so a blow-up is an error at once.
+    pub max_halvings: u32,
+}
+
+impl Default for BlowUpLimits {
+    fn default() -> Self {
+        BlowUpLimits { max_strain: 2.0, max_speed_m_per_s: 40.0, max_halvings: 6 }
+    }
+}
+
+/// Simulation settings for one garment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimParams {
+    /// Gravity (m/s²). Default (0, −9.81, 0): nuno is Y-up.
+    pub gravity_m_per_s2: Vec3,
+    /// Air velocity for drag (m/s). Default still air.
+    pub wind_m_per_s: Vec3,
+    /// Coulomb friction coefficient at contacts (dimensionless). Default 0.4:
+    /// cotton on skin is 0.3–0.6.
+    pub friction: f32,
+    /// Which integrator. Default RK4, the paper's.
+    pub integrator: IntegratorKind,
+    /// Substep policy. Default `Auto { safety: 0.9 }`.
+    pub substeps: Substeps,
+    /// Largest substep the implicit integrator takes (s); it has no stability limit,
+    /// so this bounds its error instead. Default 1/60 s.
+    pub implicit_max_dt_s: f32,
+    /// Strain limiting; `None` turns it off. Default on.
+    pub strain_limit: Option<StrainLimit>,
+    /// Blow-up detection and recovery.
+    pub blowup: BlowUpLimits,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        SimParams {
+            gravity_m_per_s2: Vec3::new(0.0, -9.81, 0.0),
+            wind_m_per_s: Vec3::zeros(),
+            friction: 0.4,
+            integrator: IntegratorKind::Rk4,
+            substeps: Substeps::Auto { safety: 0.9 },
+            implicit_max_dt_s: 1.0 / 60.0,
+            strain_limit: Some(StrainLimit::default()),
+            blowup: BlowUpLimits::default(),
+        }
+    }
+}
+
+impl SimParams {
+    /// Checks every field is finite and in range.
+    pub fn validate(&self) -> Result<(), CoarseError> {
+        for (name, v) in [("gravity_m_per_s2", self.gravity_m_per_s2), ("wind_m_per_s", self.wind_m_per_s)] {
+            if !v.iter().all(|c| c.is_finite()) {
+                return Err(bad(name, f32::NAN, "finite"));
+            }
+        }
+        non_negative("friction", self.friction)?;
+        positive("implicit_max_dt_s", self.implicit_max_dt_s)?;
+        if let Substeps::Auto { safety } = self.substeps
+            && !(safety > 0.0 && safety <= 1.0)
+        {
+            return Err(bad("substeps.safety", safety, "in (0, 1]"));
+        }
+        if let Some(s) = self.strain_limit {
+            positive("strain_limit.max_strain", s.max_strain)?;
+        }
+        positive("blowup.max_strain", self.blowup.max_strain)?;
+        positive("blowup.max_speed_m_per_s", self.blowup.max_speed_m_per_s)?;
+        Ok(())
+    }
+}
+
+/// Counters a caller can read at any time ([`crate::Cloth::stats`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SimStats {
+    /// Calls to `step`.
+    pub steps: u64,
+    /// Substeps taken, including retried ones.
+    pub substeps: u64,
+    /// Substeps that tripped the blow-up detector.
+    pub blowups_detected: u64,
+    /// Steps that finished after at least one blown-up substep was halved.
+    pub recoveries: u64,
+    /// Strain-limit corrections applied (spring visits that moved particles).
+    pub strain_corrections: u64,
+}
+
+fn bad(name: &'static str, value: f32, expected: &'static str) -> CoarseError {
+    CoarseError::BadParameter { name, value, expected }
+}
+
+fn positive(name: &'static str, v: f32) -> Result<(), CoarseError> {
+    if v.is_finite() && v > 0.0 { Ok(()) } else { Err(bad(name, v, "finite and > 0")) }
+}
+
+fn non_negative(name: &'static str, v: f32) -> Result<(), CoarseError> {
+    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(bad(name, v, "finite and >= 0")) }
+}

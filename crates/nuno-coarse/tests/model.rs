@@ -1,0 +1,243 @@
+//! The force model and integrators on small analytic cases.
+
+use approx::assert_relative_eq;
+use nuno_coarse::obstacle::Plane;
+use nuno_coarse::{
+    Cloth, ClothModel, Contact, IntegratorKind, Material, NoHook, SimParams, SpringKind, State, StepHook, Substeps,
+    System, Vec3,
+};
+use nuno_mesh::{Face, PolyMesh, Topology, shapes};
+
+fn model_of(mesh: &PolyMesh, material: &Material) -> ClothModel {
+    ClothModel::from_mesh(mesh, &Topology::new(mesh).expect("manifold"), material).expect("valid")
+}
+
+#[test]
+fn spring_counts_and_mass_on_a_grid() {
+    let g = shapes::grid(4, 3, 0.4, 0.3, 0.0);
+    let m = model_of(&g, &Material::default());
+    let count = |k| m.springs.iter().filter(|s| s.kind == k).count();
+    assert_eq!(count(SpringKind::Structural), 4 * 4 + 5 * 3, "one per edge");
+    assert_eq!(count(SpringKind::Shear), 2 * 12, "two per quad");
+    // Skip-one springs along grid lines: (nx-1)(nz+1) along X plus (nx+1)(nz-1) along Z.
+    assert_eq!(count(SpringKind::Bend), 3 * 4 + 5 * 2);
+    let total: f32 = m.mass().iter().sum();
+    assert_relative_eq!(total, 0.4 * 0.3 * 0.15, max_relative = 1e-5);
+    // A regular grid of squares: every interior structural spring has k = E.
+    let interior =
+        m.springs.iter().find(|s| s.kind == SpringKind::Structural && s.area_m2 > 0.0099).expect("an interior spring");
+    assert_relative_eq!(interior.k_stretch, Material::default().stretch_n_per_m, max_relative = 1e-4);
+}
+
+#[test]
+fn two_stiffnesses_stretch_stiff_compress_soft() {
+    // One square quad; pull or push the right edge by 10% and compare forces (M2).
+    let quad = PolyMesh::new(
+        vec![Vec3::new(0., 0., 0.), Vec3::new(0., 0., 1.), Vec3::new(1., 0., 1.), Vec3::new(1., 0., 0.)],
+        vec![Face::Quad([0, 1, 2, 3])],
+    );
+    let material = Material {
+        damping_ratio: 0.0,
+        air_drag_kg_per_m2_s: 0.0,
+        shear_n_per_m: 0.0,
+        bend_n_per_m: 0.0,
+        ..Default::default()
+    };
+    let m = model_of(&quad, &material);
+    let sys = System { model: &m, gravity: Vec3::zeros(), wind: Vec3::zeros(), friction: 0.0, contacts: &[] };
+    let v = vec![Vec3::zeros(); 4];
+    let mut f = vec![Vec3::zeros(); 4];
+    let force_x_at = |dx: f32, f: &mut Vec<Vec3>| {
+        let mut x = quad.positions.clone();
+        x[2].x += dx;
+        x[3].x += dx;
+        sys.forces(&x, &v, 1e-3, f);
+        f[3].x
+    };
+    let stretched = force_x_at(0.1, &mut f);
+    let compressed = force_x_at(-0.1, &mut f);
+    assert!(stretched < 0.0 && compressed > 0.0, "both restore");
+    let ratio = stretched.abs() / compressed.abs();
+    let want = material.stretch_n_per_m / material.compress_n_per_m;
+    assert!((ratio / want - 1.0).abs() < 0.05, "ratio {ratio} vs {want}");
+}
+
+/// Undamped, smooth spring system: RK4's energy error is small and falls with the
+/// step at high order (RK4 is not symplectic: it loses energy as (ω·dt)⁶ per step, so
+/// the drift over a fixed time falls ~32× per halving). (With the default two
+/// stiffnesses the force has a kink at the rest length, where any integrator loses its
+/// order; this test is about the integrator.)
+#[test]
+fn rk4_energy_error_is_small_and_high_order() {
+    let g = shapes::grid(6, 6, 0.6, 0.6, 1.0);
+    let material = Material {
+        damping_ratio: 0.0,
+        air_drag_kg_per_m2_s: 0.0,
+        compress_n_per_m: Material::default().stretch_n_per_m,
+        ..Default::default()
+    };
+    let drift = |safety: f32| {
+        let m = model_of(&g, &material);
+        let mut state = State::at_rest(g.positions.clone());
+        // Kick: a wave of velocities in the plane and out of it.
+        for (k, v) in state.v.iter_mut().enumerate() {
+            *v = Vec3::new((k as f32 * 0.7).sin(), (k as f32 * 1.3).cos(), 0.0) * 0.3;
+        }
+        let params = SimParams {
+            gravity_m_per_s2: Vec3::zeros(),
+            strain_limit: None,
+            substeps: Substeps::Auto { safety },
+            ..Default::default()
+        };
+        let e0 = f64::from(m.energy(&state, Vec3::zeros()).total_j());
+        let mut cloth = Cloth::new(m, state, params).expect("valid");
+        for _ in 0..30 {
+            cloth.step(1.0 / 60.0, &mut NoHook).expect("stable");
+        }
+        let e1 = f64::from(cloth.model().energy(cloth.state(), Vec3::zeros()).total_j());
+        (e1 / e0 - 1.0).abs()
+    };
+    let coarse = drift(0.4);
+    let fine = drift(0.2);
+    assert!(coarse < 0.05, "drift {coarse} at 0.4 of the stable step");
+    assert!(fine < coarse / 8.0, "halving the step cut the drift only from {coarse} to {fine}");
+}
+
+#[test]
+fn implicit_is_stable_at_a_full_frame_and_dissipates() {
+    let g = shapes::grid(6, 6, 0.6, 0.6, 1.0);
+    let material =
+        Material { damping_ratio: 0.0, air_drag_kg_per_m2_s: 0.0, stretch_n_per_m: 5000.0, ..Default::default() };
+    let m = model_of(&g, &material);
+    let mut state = State::at_rest(g.positions.clone());
+    for (k, v) in state.v.iter_mut().enumerate() {
+        *v = Vec3::new((k as f32 * 0.7).sin(), (k as f32 * 1.3).cos(), 0.0) * 0.3;
+    }
+    let e0 = m.energy(&state, Vec3::zeros()).total_j();
+    let dt_rk4 = nuno_coarse::stable_dt(IntegratorKind::Rk4, m.max_angular_frequency());
+    let params = SimParams {
+        gravity_m_per_s2: Vec3::zeros(),
+        strain_limit: None,
+        integrator: IntegratorKind::ImplicitEuler,
+        substeps: Substeps::Fixed(1),
+        ..Default::default()
+    };
+    assert!(1.0 / 60.0 > 10.0 * dt_rk4, "the frame is far beyond RK4's step");
+    let mut cloth = Cloth::new(m, state, params).expect("valid");
+    for _ in 0..30 {
+        cloth.step(1.0 / 60.0, &mut NoHook).expect("implicit never blows up here");
+    }
+    let e1 = cloth.model().energy(cloth.state(), Vec3::zeros()).total_j();
+    assert!(e1 < e0, "implicit Euler dissipates: {e0} -> {e1}");
+    assert!(e1.is_finite() && e1 >= 0.0);
+}
+
+#[test]
+fn kinematic_particles_follow_their_velocity() {
+    let g = shapes::grid(3, 3, 0.3, 0.3, 1.0);
+    for integrator in IntegratorKind::ALL {
+        let mut m = model_of(&g, &Material::default());
+        m.set_kinematic(0, true).expect("exists");
+        let mut state = State::at_rest(g.positions.clone());
+        state.v[0] = Vec3::new(0.5, 0.0, 0.0);
+        let start = state.x[0];
+        let mut cloth = Cloth::new(m, state, SimParams { integrator, ..Default::default() }).expect("valid");
+        cloth.step(0.1, &mut NoHook).expect("stable");
+        assert_relative_eq!(cloth.state().x[0], start + Vec3::new(0.05, 0.0, 0.0), epsilon = 1e-5);
+        assert!(cloth.state().x[5].y < 1.0, "{}: free particles fall", integrator.name());
+    }
+    let mut m = model_of(&g, &Material::default());
+    assert!(m.set_kinematic(99, true).is_err(), "naming a particle that does not exist is an error");
+}
+
+/// A sheet sliding on a floor decelerates by friction: μ = 0.4 stops a 1 m/s slide in
+/// about v / (μ g) = 0.25 s; without friction it keeps going.
+#[test]
+fn friction_stops_a_sliding_sheet() {
+    struct Floor(Plane);
+    impl StepHook for Floor {
+        fn after_substep(&mut self, _t: f64, s: &mut State, c: &mut Vec<Contact>) {
+            self.0.collide(&mut s.x, &mut s.v, c);
+        }
+    }
+    let g = shapes::grid(4, 4, 0.4, 0.4, 0.0);
+    let run = |friction: f32| {
+        let m = model_of(&g, &Material { air_drag_kg_per_m2_s: 0.0, ..Default::default() });
+        let mut state = State::at_rest(g.positions.clone());
+        for v in &mut state.v {
+            *v = Vec3::new(1.0, 0.0, 0.0);
+        }
+        let mut cloth = Cloth::new(m, state, SimParams { friction, ..Default::default() }).expect("valid");
+        let mut floor = Floor(Plane { normal: Vec3::y(), offset_m: 0.0 });
+        for _ in 0..30 {
+            cloth.step(1.0 / 60.0, &mut floor).expect("stable");
+        }
+        cloth.state().v.iter().map(|v| v.x).sum::<f32>() / 25.0
+    };
+    let slid = run(0.0);
+    let stopped = run(0.4);
+    assert!(slid > 0.95, "no friction: still sliding at {slid} m/s");
+    assert!(stopped.abs() < 0.05, "friction 0.4 stops it within 0.5 s: {stopped} m/s");
+}
+
+#[test]
+fn air_drag_gives_a_terminal_velocity() {
+    // Drag force c·A·v balances m·g at v = ρ g / c for area density ρ.
+    let g = shapes::grid(2, 2, 0.2, 0.2, 10.0);
+    let material = Material { air_drag_kg_per_m2_s: 1.5, ..Default::default() };
+    let m = model_of(&g, &material);
+    let mut cloth = Cloth::new(m, State::at_rest(g.positions.clone()), SimParams::default()).expect("valid");
+    for _ in 0..120 {
+        cloth.step(1.0 / 60.0, &mut NoHook).expect("stable");
+    }
+    let want = material.area_density_kg_per_m2 * 9.81 / material.air_drag_kg_per_m2_s;
+    assert_relative_eq!(-cloth.state().v[4].y, want, max_relative = 0.01);
+}
+
+#[test]
+fn strain_limit_caps_stretch_of_a_hanging_sheet() {
+    let g = shapes::grid(8, 8, 0.8, 0.8, 1.0);
+    let soft = Material { stretch_n_per_m: 20.0, ..Default::default() };
+    for (limit, expect_capped) in [(Some(nuno_coarse::StrainLimit::default()), true), (None, false)] {
+        let mut m = model_of(&g, &soft);
+        for i in 0..9 {
+            m.set_kinematic(i, true).expect("exists");
+        }
+        let mut cloth =
+            Cloth::new(m, State::at_rest(g.positions.clone()), SimParams { strain_limit: limit, ..Default::default() })
+                .expect("valid");
+        let mut max = 0.0f32;
+        for _ in 0..120 {
+            max = max.max(cloth.step(1.0 / 60.0, &mut NoHook).expect("stable").max_strain);
+        }
+        if expect_capped {
+            assert!(max <= 0.10, "capped strain {max}");
+            assert!(cloth.stats().strain_corrections > 0);
+        } else {
+            assert!(max > 0.10, "a 20 N/m sheet stretches beyond 10% unlimited: {max}");
+        }
+    }
+}
+
+#[test]
+fn bad_parameters_are_named() {
+    let g = shapes::grid(2, 2, 0.2, 0.2, 0.0);
+    let topo = Topology::new(&g).expect("manifold");
+    let e = ClothModel::from_mesh(&g, &topo, &Material { stretch_n_per_m: -1.0, ..Default::default() })
+        .expect_err("negative");
+    assert!(e.to_string().contains("stretch_n_per_m"), "{e}");
+    let e =
+        ClothModel::from_mesh(&g, &topo, &Material { compress_n_per_m: 1e9, ..Default::default() }).expect_err("M2");
+    assert!(e.to_string().contains("compress_n_per_m"), "{e}");
+    let m = model_of(&g, &Material::default());
+    let params = SimParams { substeps: Substeps::Auto { safety: 3.0 }, ..Default::default() };
+    let e = Cloth::new(m.clone(), State::at_rest(g.positions.clone()), params).expect_err("safety > 1");
+    assert!(e.to_string().contains("safety"), "{e}");
+    let mut bad = State::at_rest(g.positions.clone());
+    bad.x[3].x = f32::NAN;
+    let e = Cloth::new(m.clone(), bad, SimParams::default()).expect_err("NaN state");
+    assert!(e.to_string().contains("state.x"), "{e}");
+    let mut cloth = Cloth::new(m, State::at_rest(g.positions.clone()), SimParams::default()).expect("valid");
+    assert!(cloth.step(f32::NAN, &mut NoHook).is_err());
+    assert!(cloth.step(-1.0, &mut NoHook).is_err());
+}
