@@ -1,0 +1,124 @@
+//! Embedded scenes that run on a fresh clone, with no data files.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use nuno_coarse::scenes::{self, SceneConfig, SceneHook, SceneKind};
+use nuno_coarse::{Contact, Material, SimParams, State, StepHook};
+use nuno_mesh::PolyMesh;
+use nuno_mesh::obj::{ObjWriteOptions, write_obj_file};
+
+use crate::{FrameStats, Stage, StageTable, timed};
+
+/// Errors of the demo runs.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum DemoError {
+    /// Building or stepping the cloth failed.
+    #[error(transparent)]
+    Coarse(#[from] nuno_coarse::CoarseError),
+    /// Writing a frame failed.
+    #[error(transparent)]
+    Mesh(#[from] nuno_mesh::MeshError),
+}
+
+/// Settings of the sphere demo: a sheet dropped onto a sphere.
+#[derive(Clone, Debug)]
+pub struct SphereDemo {
+    /// Particles (about; rounded to a square grid). Default 289 (the paper's scale).
+    pub particles: u32,
+    /// Frames to simulate at 60 fps. Default 180 (3 s).
+    pub frames: u32,
+    /// Where OBJ frames go; `None` writes nothing.
+    pub out_dir: Option<PathBuf>,
+    /// Material and simulation settings.
+    pub material: Material,
+    /// Simulation settings.
+    pub params: SimParams,
+}
+
+impl Default for SphereDemo {
+    fn default() -> Self {
+        SphereDemo {
+            particles: 289,
+            frames: 180,
+            out_dir: None,
+            material: Material::default(),
+            params: SimParams::default(),
+        }
+    }
+}
+
+/// Collision hook that times itself, so integration and collision are reported apart.
+struct TimedHook<'a> {
+    inner: &'a mut SceneHook,
+    collide_s: f64,
+    contacts: u32,
+}
+
+impl StepHook for TimedHook<'_> {
+    fn before_substep(&mut self, t: f64, h: f32, s: &mut State) {
+        self.inner.before_substep(t, h, s);
+    }
+    fn after_substep(&mut self, t: f64, s: &mut State, c: &mut Vec<Contact>) {
+        let start = Instant::now();
+        self.inner.after_substep(t, s, c);
+        self.collide_s += start.elapsed().as_secs_f64();
+        self.contacts += c.len() as u32;
+    }
+}
+
+/// Result of a demo run.
+#[derive(Clone, Debug)]
+pub struct DemoRun {
+    /// Per-stage timings.
+    pub table: StageTable,
+    /// Final particle positions.
+    pub final_positions: Vec<nuno_mesh::Vec3>,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+impl SphereDemo {
+    /// Runs the demo; `on_frame(k)` is called after each frame (for progress bars).
+    pub fn run(&self, mut on_frame: impl FnMut(u32)) -> Result<DemoRun, DemoError> {
+        let config = SceneConfig::with_particles(SceneKind::SphereDrape, self.particles);
+        let mut scene = scenes::build(&config, &self.material, &self.params)?;
+        let mut table = StageTable::default();
+        let mut files = Vec::new();
+        let mut frame_mesh: PolyMesh = scene.mesh.clone();
+        if let Some(dir) = &self.out_dir {
+            let sphere = scene.hook.sphere.map(|s| nuno_mesh::shapes::uv_sphere(s.center, s.radius_m, 32, 16));
+            if let Some(sphere) = sphere {
+                let path = dir.join("sphere.obj");
+                write_obj_file(&path, &sphere, ObjWriteOptions::default())?;
+                files.push(path);
+            }
+        }
+        for k in 0..self.frames {
+            let mut stats = FrameStats::default();
+            let mut hook = TimedHook { inner: &mut scene.hook, collide_s: 0.0, contacts: 0 };
+            let report = timed(&mut stats, Stage::Integrate, || scene.cloth.step(1.0 / 60.0, &mut hook))?;
+            stats.add(Stage::Integrate, -hook.collide_s);
+            stats.add(Stage::Collide, hook.collide_s);
+            stats.collisions = hook.contacts;
+            stats.substeps = report.substeps;
+            stats.recoveries = report.recoveries;
+            stats.max_strain = report.max_strain;
+            if let Some(dir) = &self.out_dir {
+                frame_mesh.positions.clone_from(&scene.cloth.state().x);
+                let path = frame_path(dir, "cloth", k);
+                timed(&mut stats, Stage::Export, || write_obj_file(&path, &frame_mesh, ObjWriteOptions::default()))?;
+                files.push(path);
+            }
+            table.push(&stats);
+            on_frame(k);
+        }
+        Ok(DemoRun { table, final_positions: scene.cloth.state().x.clone(), files })
+    }
+}
+
+/// `dir/<stem>_00042.obj`.
+pub fn frame_path(dir: &Path, stem: &str, frame: u32) -> PathBuf {
+    dir.join(format!("{stem}_{frame:05}.obj"))
+}

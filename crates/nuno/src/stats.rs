@@ -1,0 +1,178 @@
+use std::fmt;
+use std::time::Instant;
+
+/// A pipeline stage, as timed in [`FrameStats`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Stage {
+    /// Sample the clip, pose and skin the body.
+    Body,
+    /// Update each particle's nearest body vertex.
+    Proximity,
+    /// Carry particles along with the body (M6).
+    Follow,
+    /// Integrate the coarse particles, collisions excluded.
+    Integrate,
+    /// Keep particles out of obstacles or the body (M4), inside the substeps.
+    Collide,
+    /// Record coordinates relative to the body for the next frame.
+    Record,
+    /// PN-triangle surface (M7).
+    Surface,
+    /// Detail penetration avoidance (M8).
+    Penetration,
+    /// Wrinkle heights (M9–M12).
+    Wrinkle,
+    /// Shading normals (M13).
+    Normals,
+    /// Writing output files.
+    Export,
+}
+
+impl Stage {
+    /// Every stage, in pipeline order.
+    pub const ALL: [Stage; 11] = [
+        Stage::Body,
+        Stage::Proximity,
+        Stage::Follow,
+        Stage::Integrate,
+        Stage::Collide,
+        Stage::Record,
+        Stage::Surface,
+        Stage::Penetration,
+        Stage::Wrinkle,
+        Stage::Normals,
+        Stage::Export,
+    ];
+
+    /// Short name, also the `stage` field of the tracing span.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Body => "body",
+            Stage::Proximity => "proximity",
+            Stage::Follow => "follow",
+            Stage::Integrate => "integrate",
+            Stage::Collide => "collide",
+            Stage::Record => "record",
+            Stage::Surface => "surface",
+            Stage::Penetration => "penetration",
+            Stage::Wrinkle => "wrinkle",
+            Stage::Normals => "normals",
+            Stage::Export => "export",
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// What one frame cost and did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameStats {
+    /// Seconds per stage, indexed by `Stage as usize`.
+    pub seconds: [f64; 11],
+    /// Coarse substeps taken.
+    pub substeps: u32,
+    /// Particles found touching an obstacle or the body (summed over substeps).
+    pub collisions: u32,
+    /// Nearest-vertex searches restarted from scratch.
+    pub reseeds: u32,
+    /// Steps that needed blow-up recovery.
+    pub recoveries: u32,
+    /// Largest coarse strain at the end of the frame.
+    pub max_strain: f32,
+}
+
+impl FrameStats {
+    /// Seconds spent in `stage`.
+    pub fn stage_s(&self, stage: Stage) -> f64 {
+        self.seconds[stage.index()]
+    }
+
+    /// Adds `s` seconds to `stage`.
+    pub fn add(&mut self, stage: Stage, s: f64) {
+        self.seconds[stage.index()] += s;
+    }
+
+    /// Total seconds over all stages.
+    pub fn total_s(&self) -> f64 {
+        self.seconds.iter().sum()
+    }
+}
+
+/// Runs `f` as `stage`: inside a `nuno_stage` tracing span, timed into `stats`.
+pub fn timed<R>(stats: &mut FrameStats, stage: Stage, f: impl FnOnce() -> R) -> R {
+    let _span = tracing::info_span!("nuno_stage", stage = stage.name()).entered();
+    let start = Instant::now();
+    let r = f();
+    stats.add(stage, start.elapsed().as_secs_f64());
+    r
+}
+
+/// Per-stage totals over many frames; `Display` prints the table like the paper's
+/// Table 1 (milliseconds per frame).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StageTable {
+    frames: u64,
+    total: [f64; 11],
+    max: [f64; 11],
+    substeps: u64,
+    collisions: u64,
+    reseeds: u64,
+    recoveries: u64,
+    max_strain: f32,
+}
+
+impl StageTable {
+    /// Adds one frame.
+    pub fn push(&mut self, f: &FrameStats) {
+        self.frames += 1;
+        for k in 0..11 {
+            self.total[k] += f.seconds[k];
+            self.max[k] = self.max[k].max(f.seconds[k]);
+        }
+        self.substeps += u64::from(f.substeps);
+        self.collisions += u64::from(f.collisions);
+        self.reseeds += u64::from(f.reseeds);
+        self.recoveries += u64::from(f.recoveries);
+        self.max_strain = self.max_strain.max(f.max_strain);
+    }
+
+    /// Frames added.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// Mean milliseconds per frame of a stage.
+    pub fn mean_ms(&self, stage: Stage) -> f64 {
+        if self.frames == 0 { 0.0 } else { 1e3 * self.total[stage.index()] / self.frames as f64 }
+    }
+
+    /// Mean milliseconds per frame over all stages but export.
+    pub fn mean_frame_ms(&self) -> f64 {
+        Stage::ALL.iter().filter(|&&s| s != Stage::Export).map(|&s| self.mean_ms(s)).sum()
+    }
+}
+
+impl fmt::Display for StageTable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "{:<12} {:>10} {:>10}", "stage", "mean ms", "max ms")?;
+        for s in Stage::ALL {
+            if self.total[s.index()] > 0.0 {
+                writeln!(f, "{:<12} {:>10.3} {:>10.3}", s.name(), self.mean_ms(s), 1e3 * self.max[s.index()])?;
+            }
+        }
+        writeln!(f, "{:<12} {:>10.3}", "frame", self.mean_frame_ms())?;
+        let per = |x: u64| if self.frames == 0 { 0.0 } else { x as f64 / self.frames as f64 };
+        write!(
+            f,
+            "{} frames; per frame: {:.1} substeps, {:.1} contacts, {:.2} re-seeds; {} recoveries; max strain {:.1}%",
+            self.frames,
+            per(self.substeps),
+            per(self.collisions),
+            per(self.reseeds),
+            self.recoveries,
+            100.0 * self.max_strain
+        )
+    }
+}
