@@ -1,1 +1,81 @@
-fn main() {}
+//! Project automation: `cargo xtask <command>`.
+//!
+//! After rust-analyzer's xtask: a workspace member with few dependencies that shells
+//! out to `$CARGO`. Heavy work (sweeps, benchmarks) runs in optimised binaries of the
+//! workspace, not in xtask itself.
+//!
+//! | command | what it does |
+//! |---|---|
+//! | `ci` | `tidy`, `cargo fmt --check`, then `cargo test --workspace` (what `.ci/run` runs) |
+//! | `tidy` | checks the crate dependency rules over `cargo metadata` |
+//! | `stability [--quick]` | the integrator × dt × stiffness × particles sweep → `docs/stability/` |
+//! | `bench [ARGS]` | criterion benches (`cargo bench --workspace`) |
+//! | `golden [--bless]` | runs the golden tests; `--bless` rewrites the goldens, deliberately |
+
+mod tidy;
+
+use std::process::Command;
+
+use anyhow::{Context, bail};
+
+fn cargo() -> Command {
+    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+}
+
+fn run(mut cmd: Command) -> anyhow::Result<()> {
+    eprintln!("xtask: {cmd:?}");
+    let status = cmd.status().with_context(|| format!("running {cmd:?}"))?;
+    if !status.success() {
+        bail!("{cmd:?} failed with {status}");
+    }
+    Ok(())
+}
+
+fn root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let rest = args.get(1..).unwrap_or(&[]).to_vec();
+    std::env::set_current_dir(root()).context("entering the workspace root")?;
+    match args.first().map(String::as_str) {
+        Some("ci") => {
+            tidy::check()?;
+            let mut fmt = cargo();
+            fmt.args(["fmt", "--all", "--check"]);
+            run(fmt)?;
+            let mut test = cargo();
+            test.args(["test", "--workspace", "--no-fail-fast"]);
+            run(test)
+        }
+        Some("tidy") => tidy::check(),
+        Some("stability") => {
+            let mut c = cargo();
+            c.args(["run", "--release", "-p", "nuno-eval", "--", "stability", "--out", "docs/stability"]);
+            c.args(&rest);
+            run(c)
+        }
+        Some("bench") => {
+            let mut c = cargo();
+            c.args(["bench", "--workspace"]);
+            c.args(&rest);
+            run(c)
+        }
+        Some("golden") => {
+            let mut c = cargo();
+            c.args(["test", "--workspace", "golden"]);
+            if rest.iter().any(|a| a == "--bless") {
+                c.env("NUNO_BLESS", "1");
+            }
+            run(c)
+        }
+        other => {
+            eprintln!(
+                "usage: cargo xtask <ci | tidy | stability [--quick] | bench [ARGS] | golden [--bless]>{}",
+                other.map(|o| format!(" (unknown: {o})")).unwrap_or_default()
+            );
+            std::process::exit(2)
+        }
+    }
+}
