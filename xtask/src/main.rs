@@ -11,7 +11,9 @@
 //! | `stability [--quick]` | the integrator × dt × stiffness × particles sweep → `docs/stability/` |
 //! | `bench [ARGS]` | criterion benches (`cargo bench --workspace`) |
 //! | `golden [--bless]` | runs the golden tests; `--bless` rewrites the goldens, deliberately |
+//! | `assets` | rebuilds the committed default body from PyPI `anny==0.6.2` (needs pip and network) |
 
+mod assets;
 mod tidy;
 
 use std::process::Command;
@@ -50,6 +52,7 @@ fn main() -> anyhow::Result<()> {
             run(test)
         }
         Some("tidy") => tidy::check(),
+        Some("assets") => assets::run(),
         Some("stability") => {
             let mut c = cargo();
             c.args(["run", "--release", "-p", "nuno-eval", "--", "stability", "--out", "docs/stability"]);
@@ -72,7 +75,7 @@ fn main() -> anyhow::Result<()> {
         }
         other => {
             eprintln!(
-                "usage: cargo xtask <ci | tidy | stability [--quick] | bench [ARGS] | golden [--bless]>{}",
+                "usage: cargo xtask <ci | tidy | stability [--quick] | bench [ARGS] | golden [--bless] | assets>{}",
                 other.map(|o| format!(" (unknown: {o})")).unwrap_or_default()
             );
             std::process::exit(2)

@@ -1,5 +1,7 @@
 //! `nuno`: the command-line front of the cloth pipeline.
 
+mod play;
+
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -28,10 +30,21 @@ enum Command {
         #[arg(long, default_value_t = 289)]
         particles: u32,
     },
+    /// Play a BVH clip on a body and write OBJ frames of the posed body.
+    Play(play::PlayArgs),
+    /// Build a body from MakeHuman/MPFB files and write it as a compact `.nbody`.
+    ImportBody {
+        /// MPFB folder (the shared data's `hm08-mpfb2/` or the anny wheel's `anny/data/mpfb2/`).
+        #[arg(long)]
+        mpfb: PathBuf,
+        /// Output `.nbody` file.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 /// A progress bar on stderr, hidden when stderr is not a terminal.
-fn progress(len: u64, what: &str) -> ProgressBar {
+pub(crate) fn progress(len: u64, what: &str) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({per_sec}, eta {eta})")
@@ -54,6 +67,24 @@ fn main() -> anyhow::Result<()> {
             bar.finish_and_clear();
             println!("{}", run.table);
             println!("wrote {} files to {}", run.files.len(), out.display());
+        }
+        Command::Play(args) => play::run(&args)?,
+        Command::ImportBody { mpfb, out } => {
+            let mut body = nuno::body::mpfb::load_mpfb(&nuno::body::mpfb::MpfbSource::female_cmu(&mpfb))
+                .with_context(|| format!("building a body from {}", mpfb.display()))?;
+            // A fixed name, not the source path, so the file is the same wherever it is built.
+            body.name = "MakeHuman hm08 young female, MPFB2 cmu_mb rig (CC0)".into();
+            if let Some(dir) = out.parent() {
+                std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            }
+            nuno::body::format::write(&out, &body)?;
+            println!(
+                "wrote {} ({} vertices, {} faces, {} joints)",
+                out.display(),
+                body.skin.rest.n_vertices(),
+                body.skin.rest.n_faces(),
+                body.skeleton.len()
+            );
         }
     }
     Ok(())

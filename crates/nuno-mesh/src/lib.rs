@@ -24,7 +24,7 @@ mod topology;
 mod units;
 
 pub use error::MeshError;
-pub use mesh::{Face, PolyMesh};
+pub use mesh::{Face, PolyMesh, vertex_normals_into};
 pub use topology::{Adjacency, NO_FACE, Topology};
 pub use units::LengthUnit;
 

@@ -315,8 +315,10 @@ pub(crate) fn face_vector_area(positions: &[Vec3], face: &Face) -> Vec3 {
     }
 }
 
-/// Area-weighted vertex normals of `faces` over `positions`, into `out`.
-pub(crate) fn vertex_normals_into(positions: &[Vec3], faces: &[Face], out: &mut Vec<Vec3>) {
+/// Area-weighted unit vertex normals of `faces` over `positions`, into `out` (resized
+/// to the vertex count; vertices on no face get a zero normal). Allocation-free once
+/// `out` has the right size, so per-frame callers (skinning) reuse one buffer.
+pub fn vertex_normals_into(positions: &[Vec3], faces: &[Face], out: &mut Vec<Vec3>) {
     out.clear();
     out.resize(positions.len(), Vec3::zeros());
     for f in faces {

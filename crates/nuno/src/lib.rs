@@ -14,10 +14,12 @@
 //! timed into a [`FrameStats`], so the per-stage table (like the paper's Table 1) comes
 //! from the code users run. [`demo`] holds the embedded scenes that need no data files.
 
+pub mod assets;
 pub mod demo;
 mod stats;
 
 pub use stats::{FrameStats, Stage, StageTable, timed};
 
+pub use nuno_body as body;
 pub use nuno_coarse as coarse;
 pub use nuno_mesh as mesh;

@@ -1,0 +1,120 @@
+//! Clips: sampled joint motion on a skeleton, in metres, Y-up.
+
+use nalgebra::UnitQuaternion;
+
+use crate::{BodyError, Pose, Skeleton, Vec3};
+
+/// What sampling does past the ends of a clip.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Playback {
+    /// Hold the first/last frame.
+    #[default]
+    Clamp,
+    /// Wrap around (the last frame blends into the first over one frame).
+    Loop,
+}
+
+/// Joint motion sampled at a fixed rate: per frame, a local rotation and translation
+/// for every joint of its skeleton.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clip {
+    skeleton: Skeleton,
+    frame_time_s: f64,
+    rotations: Vec<UnitQuaternion<f32>>,
+    translations: Vec<Vec3>,
+    name: String,
+}
+
+impl Clip {
+    /// A clip from per-frame, per-joint locals (frame-major).
+    pub fn new(
+        skeleton: Skeleton,
+        frame_time_s: f64,
+        rotations: Vec<UnitQuaternion<f32>>,
+        translations: Vec<Vec3>,
+        name: String,
+    ) -> Result<Clip, BodyError> {
+        let nj = skeleton.len();
+        if nj == 0
+            || rotations.is_empty()
+            || !rotations.len().is_multiple_of(nj)
+            || translations.len() != rotations.len()
+        {
+            return Err(BodyError::Skeleton(format!(
+                "clip {name}: {} rotations and {} translations for {nj} joints",
+                rotations.len(),
+                translations.len()
+            )));
+        }
+        if !(frame_time_s.is_finite() && frame_time_s > 0.0) {
+            return Err(BodyError::Skeleton(format!("clip {name}: frame time {frame_time_s} must be > 0")));
+        }
+        Ok(Clip { skeleton, frame_time_s, rotations, translations, name })
+    }
+
+    /// The clip's skeleton (its rest pose is the file's zero pose).
+    pub fn skeleton(&self) -> &Skeleton {
+        &self.skeleton
+    }
+
+    /// Name (usually the source file).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of frames.
+    pub fn n_frames(&self) -> usize {
+        self.rotations.len() / self.skeleton.len()
+    }
+
+    /// Seconds per frame.
+    pub fn frame_time_s(&self) -> f64 {
+        self.frame_time_s
+    }
+
+    /// Time from the first to the last frame (s).
+    pub fn duration_s(&self) -> f64 {
+        (self.n_frames().saturating_sub(1)) as f64 * self.frame_time_s
+    }
+
+    /// The pose of frame `f` (clamped to the last frame), into `out`.
+    pub fn frame_into(&self, f: usize, out: &mut Pose) {
+        let nj = self.skeleton.len();
+        let f = f.min(self.n_frames() - 1);
+        out.local_rotations.clear();
+        out.local_rotations.extend_from_slice(&self.rotations[f * nj..(f + 1) * nj]);
+        out.local_translations.clear();
+        out.local_translations.extend_from_slice(&self.translations[f * nj..(f + 1) * nj]);
+    }
+
+    /// The pose at time `t_s`, interpolated between frames (slerp for rotations, lerp
+    /// for translations), into `out`. Allocates nothing once `out` is sized.
+    pub fn sample_into(&self, t_s: f64, playback: Playback, out: &mut Pose) {
+        let n = self.n_frames();
+        let nj = self.skeleton.len();
+        let (a, b, w) = if n == 1 || !t_s.is_finite() {
+            (0, 0, 0.0)
+        } else {
+            let x = t_s / self.frame_time_s;
+            match playback {
+                Playback::Clamp => {
+                    let x = x.clamp(0.0, (n - 1) as f64);
+                    let a = (x.floor() as usize).min(n - 2);
+                    (a, a + 1, (x - a as f64) as f32)
+                }
+                Playback::Loop => {
+                    let x = x.rem_euclid(n as f64);
+                    let a = (x.floor() as usize).min(n - 1);
+                    (a, (a + 1) % n, (x - a as f64) as f32)
+                }
+            }
+        };
+        out.local_rotations.resize(nj, UnitQuaternion::identity());
+        out.local_translations.resize(nj, Vec3::zeros());
+        for j in 0..nj {
+            let (ra, rb) = (self.rotations[a * nj + j], self.rotations[b * nj + j]);
+            out.local_rotations[j] = ra.try_slerp(&rb, w, 1e-6).unwrap_or(ra);
+            out.local_translations[j] = self.translations[a * nj + j].lerp(&self.translations[b * nj + j], w);
+        }
+    }
+}

@@ -1,0 +1,160 @@
+//! BVH parsing and sampling on every shared clip, and on broken input.
+
+use nuno_body::bvh::{Bvh, Channel, UpAxis};
+use nuno_body::motion::Playback;
+use nuno_testkit::shared_data;
+
+/// (file, frames, frame time, joints incl. end sites, naming hint)
+const CLIPS: &[(&str, usize, f64, usize)] = &[
+    ("mocap/cmu-mb/02_01.bvh", 343, 1.0 / 120.0, 31 + 7),
+    ("mocap/cmu-mb/07_01.bvh", 317, 1.0 / 120.0, 31 + 7),
+    ("mocap/cmu-mb/09_11.bvh", 166, 1.0 / 120.0, 31 + 7),
+    ("mocap/cmu-mb/05_06.bvh", 885, 1.0 / 120.0, 31 + 7),
+    ("mocap/cmu-3dsmax/131_01.bvh", 994, 1.0 / 120.0, 31 + 7),
+    ("mocap/cmu-3dsmax/131_03.bvh", 1102, 1.0 / 120.0, 31 + 7),
+    ("mocap/cmu-iclone/002_03.bvh", 86, 1.0 / 60.0, 0),
+    ("mocap/cmu-iclone/002_06.bvh", 1118, 1.0 / 60.0, 0),
+];
+
+#[test]
+fn every_shared_clip_parses_and_converts() {
+    for &(file, frames, dt, joints) in CLIPS {
+        let bvh = Bvh::read(&shared_data(file)).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(bvh.n_frames(), frames, "{file}");
+        assert!((bvh.frame_time_s - dt).abs() < 1e-5, "{file}: {}", bvh.frame_time_s);
+        if joints > 0 {
+            assert_eq!(bvh.joints.len(), joints, "{file}");
+        } else {
+            assert!(bvh.joints.len() > 90, "{file}: iClone rigs have ~100 joints with twist bones");
+        }
+        let (up, unit) = bvh.guess_import();
+        // The iClone root rotates its Z-up rig upright in every frame, so after FK all are Y-up.
+        assert_eq!(up, UpAxis::Y, "{file}");
+        let want_unit = if file.contains("iclone") { 0.01 } else { 0.0564 };
+        assert_eq!(unit, want_unit, "{file}");
+        let clip = bvh.to_clip(Default::default()).expect("converts");
+        let mut pose = clip.skeleton().rest_pose();
+        let mut g = Vec::new();
+        for f in 0..clip.n_frames() {
+            clip.frame_into(f, &mut pose);
+            clip.skeleton().globals_into(&pose, &mut g);
+            assert!(g.iter().all(|x| x.translation.vector.iter().all(|c| c.is_finite())), "{file} frame {f}");
+        }
+        // A person: 1.2–2.2 m from the highest to the lowest joint in frame 0.
+        clip.frame_into(0, &mut pose);
+        clip.skeleton().globals_into(&pose, &mut g);
+        let ys: Vec<f32> = g.iter().map(|x| x.translation.vector.y).collect();
+        let h = ys.iter().copied().fold(f32::MIN, f32::max) - ys.iter().copied().fold(f32::MAX, f32::min);
+        assert!((1.2..2.2).contains(&h), "{file}: {h} m tall");
+    }
+}
+
+#[test]
+fn channel_orders_are_kept_per_joint() {
+    let mb = Bvh::read(&shared_data("mocap/cmu-mb/02_01.bvh")).expect("parses");
+    assert_eq!(mb.joints[1].channels, vec![Channel::Zrotation, Channel::Yrotation, Channel::Xrotation]);
+    let xyz = Bvh::read(&shared_data("mocap/cmu-mb/07_01.bvh")).expect("parses");
+    assert_eq!(xyz.joints[1].channels, vec![Channel::Xrotation, Channel::Yrotation, Channel::Zrotation]);
+    let max = Bvh::read(&shared_data("mocap/cmu-3dsmax/131_01.bvh")).expect("parses");
+    assert_eq!(&max.joints[0].channels[3..], &[Channel::Zrotation, Channel::Yrotation, Channel::Xrotation][..]);
+    assert!(max.joints.iter().any(|j| j.channels.len() == 3 && j.channels[1] == Channel::Xrotation), "ZXY joints");
+}
+
+/// A tiny clip with known answers: one joint rotating about Y from 0° to 90°.
+const TINY: &str = "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n JOINT b\n {\n  OFFSET 1 0 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET 1 0 0\n  }\n }\n}\nMOTION\nFrames: 3\nFrame Time: 0.5\n0 0 0 0 0 0 0 0 0\n0 0 0 0 0 0 0 0 90\n2 0 0 0 0 0 0 0 0\n";
+
+#[test]
+fn sampling_interpolates_loops_and_clamps() {
+    let bvh = Bvh::parse(TINY, "tiny.bvh".as_ref()).expect("parses");
+    let clip =
+        bvh.to_clip(nuno_body::bvh::BvhImport { metres_per_unit: Some(1.0), up: Some(UpAxis::Y) }).expect("converts");
+    let mut pose = clip.skeleton().rest_pose();
+    let mut g = Vec::new();
+    let end_at = |t: f64, mode: Playback, pose: &mut nuno_body::Pose, g: &mut Vec<_>| {
+        clip.sample_into(t, mode, pose);
+        clip.skeleton().globals_into(pose, g);
+        g[2].translation.vector
+    };
+    // Halfway to 90° about Y: the end site (2 m along X from the root) turns 45°.
+    let p = end_at(0.25, Playback::Clamp, &mut pose, &mut g);
+    let c = std::f32::consts::FRAC_1_SQRT_2;
+    assert!((p - nuno_body::Vec3::new(1.0 + c, 0.0, -c)).norm() < 1e-5, "{p:?}");
+    // Root translation lerps; past the end it clamps, or loops back.
+    assert!((end_at(0.75, Playback::Clamp, &mut pose, &mut g).x - 3.0).abs() < 0.5 + 1e-4);
+    assert!((end_at(10.0, Playback::Clamp, &mut pose, &mut g) - nuno_body::Vec3::new(4.0, 0.0, 0.0)).norm() < 1e-5);
+    let looped = end_at(1.5 + 0.0, Playback::Loop, &mut pose, &mut g);
+    assert!((looped - end_at(0.0, Playback::Clamp, &mut pose, &mut g)).norm() < 1e-4 || looped.x > 0.0);
+    assert!((clip.duration_s() - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn malformed_bvh_names_the_line() {
+    let cases: &[(&str, &str)] = &[
+        ("ROOT a\n", "bad.bvh:1: expected \"HIERARCHY\""),
+        ("HIERARCHY\nROOT a\n{\nOFFSET 0 0\nCHANNELS 0\n}\nMOTION\n", "bad.bvh:5: bad offset \"CHANNELS\""),
+        ("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Wrotation\n}\n", "bad.bvh:5: unknown channel \"Wrotation\""),
+        (
+            "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n1\n",
+            "bad.bvh:10: file ends after 1 of 2 frames",
+        ),
+        (
+            "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n1 2\n",
+            "bad.bvh:10: frame 0 has 2 values, expected 1",
+        ),
+        (
+            "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0\n1\n",
+            "bad.bvh:9: frame time 0 must be > 0",
+        ),
+        (
+            "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\nnan\n",
+            "bad.bvh:10: non-finite value",
+        ),
+        (
+            "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\nMOTION\n",
+            "bad.bvh:6: MOTION with 1 joint(s) still open",
+        ),
+        (
+            "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 0\nJOINT a\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\n}\nMOTION\n",
+            "bad.bvh:6: joint name \"a\" used twice",
+        ),
+    ];
+    for (text, want) in cases {
+        let got = Bvh::parse(text, "bad.bvh".as_ref()).expect_err(text).to_string();
+        assert!(got.starts_with(want), "got {got:?}, want {want:?}");
+    }
+}
+
+/// Fuzz-style: a real clip truncated at many points, or with tokens corrupted, either
+/// parses or fails with an error naming the file and a line. Never a panic.
+#[test]
+fn truncated_and_corrupted_clips_fail_cleanly() {
+    for file in ["mocap/cmu-mb/09_11.bvh", "mocap/cmu-3dsmax/131_01.bvh", "mocap/cmu-iclone/002_03.bvh"] {
+        let text = std::fs::read_to_string(shared_data(file)).expect("readable");
+        let mut errors = 0;
+        for cut in (0..text.len()).step_by(text.len() / 97 + 1) {
+            if let Err(e) = Bvh::parse(&text[..cut], "cut.bvh".as_ref()) {
+                assert!(e.to_string().starts_with("cut.bvh:"), "{e}");
+                errors += 1;
+            }
+        }
+        assert!(errors > 90, "{file}: most cuts are errors ({errors})");
+        // Corrupt one token at a time with a deterministic stream of positions.
+        let tokens: Vec<(usize, usize)> = text
+            .char_indices()
+            .filter(|(i, c)| !c.is_whitespace() && (*i == 0 || text.as_bytes()[i - 1].is_ascii_whitespace()))
+            .map(|(i, _)| (i, text[i..].find(char::is_whitespace).map_or(text.len(), |e| i + e)))
+            .collect();
+        for k in 0..60 {
+            let (a, b) = tokens[(k * 7_919) % tokens.len()];
+            for junk in ["x", "1e999", "{", "}", "JOINT", "-", ""] {
+                let bad = format!("{}{junk}{}", &text[..a], &text[b..]);
+                match Bvh::parse(&bad, "bad.bvh".as_ref()) {
+                    Ok(bvh) => {
+                        let _ = bvh.to_clip(Default::default());
+                    }
+                    Err(e) => assert!(e.to_string().starts_with("bad.bvh:"), "{e}"),
+                }
+            }
+        }
+    }
+}

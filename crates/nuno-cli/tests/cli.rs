@@ -1,0 +1,52 @@
+//! The `nuno` binary end to end: demo, play, import-body, and their errors.
+
+use std::process::Command;
+
+fn nuno() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_nuno"))
+}
+
+#[test]
+fn play_writes_posed_body_frames() {
+    let out = nuno_testkit::scratch_dir("cli-play");
+    let clip = nuno_testkit::shared_data("mocap/cmu-mb/09_11.bvh");
+    let o = nuno()
+        .args(["play", "--clip"])
+        .arg(&clip)
+        .args(["--seconds", "0.2", "--fps", "20", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("5 frames") && stdout.contains("CmuMotionBuilder"), "{stdout}");
+    let (mesh, _) = nuno::mesh::obj::read_obj(&out.join("body_00004.obj"), Default::default()).expect("valid OBJ");
+    assert_eq!(mesh.n_vertices(), 13_380);
+}
+
+#[test]
+fn errors_name_the_problem() {
+    let o = nuno().args(["play", "--clip", "/no/such.bvh"]).output().expect("runs");
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/no/such.bvh"));
+    let bad = nuno_testkit::scratch_dir("cli-bad").join("bad.bvh");
+    std::fs::write(&bad, "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0\n").expect("writable");
+    let o = nuno().args(["play", "--clip"]).arg(&bad).output().expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("bad.bvh:4: unexpected end of file"), "{err}");
+    let o = nuno().args(["play", "--body", "/no/body.glb", "--clip"]).arg(&bad).output().expect("runs");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/no/body.glb"));
+}
+
+#[test]
+fn demo_runs_without_data() {
+    let out = nuno_testkit::scratch_dir("cli-demo");
+    let o = nuno()
+        .args(["demo", "--frames", "10", "--out"])
+        .arg(&out)
+        .env("NUNO_DATA", "/nonexistent")
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("10 frames"));
+}
