@@ -1,0 +1,108 @@
+//! The cache, the side tests and anchors on surfaces with known answers.
+
+use nuno_mesh::shapes::uv_sphere;
+use nuno_proximity::{Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, InsideTest, NearestCache, Oracle, Vec3};
+
+#[test]
+fn sphere_queries_are_exact_enough() {
+    let sphere = uv_sphere(Vec3::zeros(), 0.3, 48, 24);
+    let surface = BodySurface::new(&sphere).expect("closed");
+    let view = BodyView::still(&sphere.positions);
+    let mut oracle = Oracle::new(&surface, &sphere.positions).expect("oracle");
+    let points: Vec<Vec3> = (0..500)
+        .map(|k| {
+            let a = k as f32 * 2.399_963; // golden angle
+            let z = 1.0 - 2.0 * (k as f32 + 0.5) / 500.0;
+            let r = (1.0 - z * z).sqrt();
+            let radius = 0.3 + 0.03 * ((k * 37 % 11) as f32 / 5.0 - 1.0);
+            radius * Vec3::new(r * a.cos(), z, r * a.sin())
+        })
+        .collect();
+    for test in [InsideTest::BehindAllFaces, InsideTest::PseudoNormal] {
+        let mut cache = NearestCache::new(points.len(), CacheParams { inside_test: test, ..Default::default() });
+        cache.update(&surface, &view, &points, &mut oracle, 0);
+        for (i, &p) in points.iter().enumerate() {
+            let c = cache.query(&surface, &view, i, p);
+            let r = p.norm();
+            if (r - 0.3).abs() > 0.002 {
+                assert_eq!(c.inside, r < 0.3, "{test:?}: point at radius {r}");
+            }
+            // A faceted sphere: the surface is within ~0.4 mm of the true one.
+            assert!((c.signed_distance - (r - 0.3)).abs() < 1.5e-3, "{test:?}: {} vs {}", c.signed_distance, r - 0.3);
+            assert!(c.normal.dot(&p.normalize()) > 0.95);
+        }
+    }
+}
+
+#[test]
+fn walks_follow_a_moving_body_without_reseeding() {
+    let sphere = uv_sphere(Vec3::zeros(), 0.3, 32, 16);
+    let surface = BodySurface::new(&sphere).expect("closed");
+    let mut oracle = Oracle::new(&surface, &sphere.positions).expect("oracle");
+    let p = [Vec3::new(0.0, 0.0, 0.32)];
+    let mut cache = NearestCache::new(1, CacheParams::default());
+    let mut moved = sphere.positions.clone();
+    for step in 0..100 {
+        // The sphere rolls under the point: rotate it about Y a little each step.
+        let a = 0.02 * step as f32;
+        for (m, r) in moved.iter_mut().zip(&sphere.positions) {
+            *m = Vec3::new(r.x * a.cos() + r.z * a.sin(), r.y, -r.x * a.sin() + r.z * a.cos());
+        }
+        cache.update(&surface, &BodyView::still(&moved), &p, &mut oracle, step);
+        let truth = (0..moved.len()).min_by(|&a, &b| (moved[a] - p[0]).norm().total_cmp(&(moved[b] - p[0]).norm()));
+        assert_eq!(Some(cache.nearest()[0] as usize), truth, "step {step}");
+    }
+    assert_eq!(cache.stats().reseeds, 1, "only the first update seeds");
+    // 0.02 rad a step against 0.196 rad between vertices: a new nearest vertex every ~10.
+    assert!(cache.stats().walk_steps >= 9, "the walk did the work: {}", cache.stats().walk_steps);
+}
+
+#[test]
+fn a_teleport_is_reseeded() {
+    let sphere = uv_sphere(Vec3::zeros(), 0.3, 32, 16);
+    let surface = BodySurface::new(&sphere).expect("closed");
+    let mut oracle = Oracle::new(&surface, &sphere.positions).expect("oracle");
+    let mut cache = NearestCache::new(1, CacheParams::default());
+    cache.update(&surface, &BodyView::still(&sphere.positions), &[Vec3::new(0.0, 0.31, 0.0)], &mut oracle, 0);
+    // The body jumps 2 m away from the point: its walk ends far, after a jump, so it is
+    // re-seeded (on a convex body the walk alone would have found the same vertex).
+    let moved: Vec<Vec3> = sphere.positions.iter().map(|p| p + Vec3::new(2.0, 0.0, 0.0)).collect();
+    let p = [Vec3::new(0.0, 0.31, 0.0)];
+    cache.update(&surface, &BodyView::still(&moved), &p, &mut oracle, 1);
+    assert_eq!(cache.stats().reseeds, 2);
+    let c = cache.query(&surface, &BodyView::still(&moved), 0, p[0]);
+    let want = (p[0] - Vec3::new(2.0, 0.0, 0.0)).norm() - 0.3;
+    assert!((c.signed_distance - want).abs() < 2e-3, "{} vs {want}", c.signed_distance);
+    // A point hanging far away but not jumping is left alone.
+    cache.update(&surface, &BodyView::still(&moved), &p, &mut oracle, 2);
+    assert_eq!(cache.stats().reseeds, 2);
+}
+
+#[test]
+fn anchors_ride_a_rigidly_moving_surface_exactly() {
+    let sphere = uv_sphere(Vec3::zeros(), 0.3, 16, 8);
+    let surface = BodySurface::new(&sphere).expect("closed");
+    let view = BodyView::still(&sphere.positions);
+    let p = Vec3::new(0.05, 0.28, 0.2);
+    let anchor = Anchor::record(&surface, &view, 20, [0.2, 0.3, 0.5], p);
+    let rot = nalgebra::UnitQuaternion::from_euler_angles(0.3, -0.7, 1.1);
+    let shift = Vec3::new(0.4, -0.1, 2.0);
+    let moved: Vec<Vec3> = sphere.positions.iter().map(|x| rot * x + shift).collect();
+    let placed = anchor.place(&surface, &BodyView::still(&moved));
+    assert!((placed - (rot * p + shift)).norm() < 1e-5, "{placed:?}");
+    // The policies.
+    let contact = FollowPolicy::default();
+    assert_eq!(contact.weight(0.005), 1.0);
+    assert_eq!(contact.weight(0.1), 0.0);
+    assert!((contact.weight(0.025) - 0.5).abs() < 1e-6);
+    assert_eq!(FollowPolicy::All.weight(1.0), 1.0);
+    assert_eq!(FollowPolicy::None.weight(0.0), 0.0);
+}
+
+#[test]
+fn a_body_with_a_hole_in_its_data_is_refused() {
+    let mut sphere = uv_sphere(Vec3::zeros(), 0.3, 16, 8);
+    sphere.positions[3].x = f32::NAN;
+    let e = BodySurface::new(&sphere).expect_err("NaN vertex");
+    assert!(e.to_string().contains("vertex 3"), "{e}");
+}
