@@ -16,7 +16,9 @@
 //! **This crate knows nothing of time, bodies or cloth**: it is geometry and topology
 //! only, so every other nuno crate can depend on it and on nothing sideways.
 
+pub mod cage;
 mod error;
+pub mod geometry;
 mod mesh;
 pub mod obj;
 pub mod shapes;

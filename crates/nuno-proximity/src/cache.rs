@@ -1,5 +1,5 @@
-use crate::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 use crate::{BodySurface, BodyView, Oracle, Vec3};
+use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 
 /// How a point's side of the body is decided.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -150,7 +150,8 @@ impl NearestCache {
             let (mut v, mut d2, steps) = walk(surface, view, p, start, self.params.max_walk_steps);
             self.stats.walk_steps += u64::from(steps);
             let d = d2.sqrt();
-            if self.seeded && d > self.params.reseed_distance_m && d > self.last_distance[i] + self.params.reseed_jump_m {
+            if self.seeded && d > self.params.reseed_distance_m && d > self.last_distance[i] + self.params.reseed_jump_m
+            {
                 oracle.ensure(epoch, view.current);
                 let seed = self.seed(surface, view, oracle, p);
                 let (v2, d2b, steps2) = walk(surface, view, p, seed, self.params.max_walk_steps);

@@ -31,13 +31,12 @@
 
 mod anchor;
 mod cache;
-mod geometry;
 mod oracle;
 mod surface;
 
 pub use anchor::{Anchor, FollowPolicy};
 pub use cache::{CacheParams, CacheStats, Contact, InsideTest, NearestCache};
-pub use geometry::{ClosestPoint, Feature, closest_point_on_triangle};
+pub use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 pub use oracle::{Oracle, OracleAnswer};
 pub use surface::{BodySurface, BodyView};
 

@@ -39,7 +39,12 @@ impl BodySurface {
         }
         debug_assert!(mesh.faces.iter().all(|f| matches!(f, Face::Tri(_) | Face::Quad(_))));
         let landmarks = farthest_points(&mesh.positions, N_LANDMARKS);
-        Ok(BodySurface { neighbors: topo.vertex_neighbors, triangles, vertex_triangles: Adjacency::from_lists(&vt), landmarks })
+        Ok(BodySurface {
+            neighbors: topo.vertex_neighbors,
+            triangles,
+            vertex_triangles: Adjacency::from_lists(&vt),
+            landmarks,
+        })
     }
 
     /// Landmark vertices, spread evenly over the rest body.

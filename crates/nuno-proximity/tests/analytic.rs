@@ -1,7 +1,9 @@
 //! The cache, the side tests and anchors on surfaces with known answers.
 
 use nuno_mesh::shapes::uv_sphere;
-use nuno_proximity::{Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, InsideTest, NearestCache, Oracle, Vec3};
+use nuno_proximity::{
+    Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, InsideTest, NearestCache, Oracle, Vec3,
+};
 
 #[test]
 fn sphere_queries_are_exact_enough() {

@@ -29,7 +29,10 @@ struct Rates {
 
 fn measure(clip_file: &str, frames: std::ops::Range<usize>, step: usize, period: u32) -> Rates {
     let body = nuno_body::format::read(&nuno_testkit::testdata("body/female.nbody")).expect("default body");
-    let clip = nuno_body::bvh::Bvh::read(&nuno_testkit::shared_data(clip_file)).expect("parses").to_clip(Default::default()).expect("converts");
+    let clip = nuno_body::bvh::Bvh::read(&nuno_testkit::shared_data(clip_file))
+        .expect("parses")
+        .to_clip(Default::default())
+        .expect("converts");
     let mut r = Retargeter::new(&body, &clip, RetargetOptions::default()).expect("maps");
     let surface = BodySurface::new(&body.skin.rest).expect("closed body");
     let mut poser = BodyPoser::default();
@@ -38,15 +41,30 @@ fn measure(clip_file: &str, frames: std::ops::Range<usize>, step: usize, period:
     let samples: Vec<(u32, f32, f32, f32)> = (0..body.skin.rest.n_vertices() as u32)
         .step_by(3)
         .map(|v| {
-            let h = |k: u32| ((v.wrapping_mul(2_654_435_761).wrapping_add(k.wrapping_mul(40_503))) % 10_000) as f32 / 10_000.0;
+            let h = |k: u32| {
+                ((v.wrapping_mul(2_654_435_761).wrapping_add(k.wrapping_mul(40_503))) % 10_000) as f32 / 10_000.0
+            };
             (v, 0.06 * h(1) - 0.03, 0.02 * h(2) - 0.01, 0.02 * h(3) - 0.01)
         })
         .collect();
     let mut points = vec![Vec3::zeros(); samples.len()];
-    let mut paper = NearestCache::new(points.len(), CacheParams { inside_test: InsideTest::BehindAllFaces, ..Default::default() });
+    let mut paper =
+        NearestCache::new(points.len(), CacheParams { inside_test: InsideTest::BehindAllFaces, ..Default::default() });
     let mut pseudo = NearestCache::new(points.len(), CacheParams { refresh_period: period, ..Default::default() });
     let mut oracle: Option<Oracle> = None;
-    let mut rates = Rates { queries: 0, near: 0, wrong_side_paper: 0, wrong_side_pseudo: 0, wrong_side_paper_near: 0, wrong_side_pseudo_near: 0, closest_within_5mm: 0, worst_closest_m: 0.0, reseeds: 0, landmark_fixes: 0, bands: [(0, 0, 0, 0); 3] };
+    let mut rates = Rates {
+        queries: 0,
+        near: 0,
+        wrong_side_paper: 0,
+        wrong_side_pseudo: 0,
+        wrong_side_paper_near: 0,
+        wrong_side_pseudo_near: 0,
+        closest_within_5mm: 0,
+        worst_closest_m: 0.0,
+        reseeds: 0,
+        landmark_fixes: 0,
+        bands: [(0, 0, 0, 0); 3],
+    };
     for (epoch, f) in frames.step_by(step).enumerate() {
         r.pose_at(&clip, f as f64 * clip.frame_time_s(), Playback::Clamp, &mut pose);
         poser.pose(&body, &pose);
@@ -84,7 +102,13 @@ fn measure(clip_file: &str, frames: std::ops::Range<usize>, step: usize, period:
             rates.wrong_side_paper_near += usize::from(near && a.inside != truth.inside);
             rates.wrong_side_pseudo_near += usize::from(near && b.inside != truth.inside);
             let dc = (b.closest - truth.closest).norm();
-            let band = if !truth.inside { 0 } else if truth.distance <= 0.005 { 1 } else { 2 };
+            let band = if !truth.inside {
+                0
+            } else if truth.distance <= 0.005 {
+                1
+            } else {
+                2
+            };
             rates.bands[band].0 += 1;
             rates.bands[band].1 += usize::from(dc <= 0.005);
             rates.bands[band].2 += usize::from(b.inside != truth.inside);
@@ -100,17 +124,25 @@ fn measure(clip_file: &str, frames: std::ops::Range<usize>, step: usize, period:
 
 #[test]
 fn cache_agrees_with_the_oracle_on_real_poses() {
-    for (clip, frames) in [("mocap/cmu-mb/02_01.bvh", 0..343), ("mocap/cmu-mb/05_06.bvh", 0..885), ("mocap/cmu-mb/09_11.bvh", 0..166)] {
+    for (clip, frames) in
+        [("mocap/cmu-mb/02_01.bvh", 0..343), ("mocap/cmu-mb/05_06.bvh", 0..885), ("mocap/cmu-mb/09_11.bvh", 0..166)]
+    {
         // One update per 1/60 s frame (every second capture frame); the pipeline updates
         // every substep, so it moves the body far less between walks.
         let r = measure(clip, frames, 2, CacheParams::default().refresh_period);
         let pct = |x: usize, n: usize| 100.0 * x as f64 / n.max(1) as f64;
         eprintln!(
             "{clip}: {} queries ({} within 1 cm); wrong side: paper {:.3}% (near {:.3}%), pseudo-normal {:.3}% (near {:.3}%); closest point within 5 mm: {:.3}% (worst {:.1} mm); re-seeds {}, landmark fixes {}",
-            r.queries, r.near,
-            pct(r.wrong_side_paper, r.queries), pct(r.wrong_side_paper_near, r.near),
-            pct(r.wrong_side_pseudo, r.queries), pct(r.wrong_side_pseudo_near, r.near),
-            pct(r.closest_within_5mm, r.queries), 1e3 * r.worst_closest_m, r.reseeds, r.landmark_fixes
+            r.queries,
+            r.near,
+            pct(r.wrong_side_paper, r.queries),
+            pct(r.wrong_side_paper_near, r.near),
+            pct(r.wrong_side_pseudo, r.queries),
+            pct(r.wrong_side_pseudo_near, r.near),
+            pct(r.closest_within_5mm, r.queries),
+            1e3 * r.worst_closest_m,
+            r.reseeds,
+            r.landmark_fixes
         );
         for (name, (n, ok, wrong, dist_ok)) in ["outside", "≤5 mm inside", ">5 mm inside"].iter().zip(r.bands) {
             eprintln!(
@@ -124,7 +156,12 @@ fn cache_agrees_with_the_oracle_on_real_poses() {
         // wrong-side rate; tracking keeps the distance within 1 mm for ≥ 95% of points
         // outside in this adversarial set (points 0–3 cm off every body vertex, many
         // between body parts); fresh-seeded the same points agree for 99.9%.
-        assert!(10 * r.wrong_side_pseudo <= 7 * r.wrong_side_paper, "pseudo-normal test: {} vs paper {}", r.wrong_side_pseudo, r.wrong_side_paper);
+        assert!(
+            10 * r.wrong_side_pseudo <= 7 * r.wrong_side_paper,
+            "pseudo-normal test: {} vs paper {}",
+            r.wrong_side_pseudo,
+            r.wrong_side_paper
+        );
         let (n, _, _, dist_ok) = r.bands[0];
         assert!(dist_ok as f64 >= 0.94 * n as f64, "{clip}: outside distance within 1 mm for only {dist_ok} of {n}");
     }

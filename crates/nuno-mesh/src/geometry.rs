@@ -1,3 +1,5 @@
+//! Small geometric queries shared by the crates above (closest points).
+
 use crate::Vec3;
 
 /// Which feature of a triangle a closest point lies on.
