@@ -86,12 +86,23 @@ pub enum UpAxis {
 }
 
 /// How to convert a BVH into a [`Clip`]; `None` fields are guessed from frame 0.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BvhImport {
     /// Metres per file unit (CMU 0.0564, iClone 0.01).
     pub metres_per_unit: Option<f32>,
     /// The file's up axis.
     pub up: Option<UpAxis>,
+    /// Repair capture glitches faster than this (°/s; [`Clip::repair_glitches`]);
+    /// `None` keeps the data as it is. Default 2,500°/s: a pirouette turns the hips at
+    /// ~1,000°/s and a kick swings the leg at ~1,500°/s, while a solver flip of 90–180°
+    /// within 1/120 s is 10,000–20,000°/s.
+    pub repair_glitches_deg_per_s: Option<f32>,
+}
+
+impl Default for BvhImport {
+    fn default() -> Self {
+        BvhImport { metres_per_unit: None, up: None, repair_glitches_deg_per_s: Some(2500.0) }
+    }
 }
 
 struct Tokens<'a> {
@@ -396,6 +407,14 @@ impl Bvh {
                 translations.push(axes * (t * scale));
             }
         }
-        Clip::new(skeleton, self.frame_time_s, rotations, translations, self.source.display().to_string())
+        let mut clip =
+            Clip::new(skeleton, self.frame_time_s, rotations, translations, self.source.display().to_string())?;
+        if let Some(rate) = import.repair_glitches_deg_per_s {
+            let n = clip.repair_glitches(rate);
+            if n > 0 {
+                tracing::info!(clip = %self.source.display(), joint_frames = n, "repaired capture glitches");
+            }
+        }
+        Ok(clip)
     }
 }

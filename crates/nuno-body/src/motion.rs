@@ -77,6 +77,29 @@ impl Clip {
         (self.n_frames().saturating_sub(1)) as f64 * self.frame_time_s
     }
 
+    /// Repairs capture glitches: a joint whose rotation turns more than
+    /// `max_deg_per_s` between two frames (solver flips; CMU 05_06 has its right knee
+    /// jump 24–29 cm within 1/120 s, again and again, during the spins) keeps its last
+    /// sane rotation instead, and turns towards the data at that rate if the data stays
+    /// there. Roots' translations are left alone. Returns the joint-frames changed.
+    pub fn repair_glitches(&mut self, max_deg_per_s: f32) -> usize {
+        let nj = self.skeleton.len();
+        let step = (max_deg_per_s * self.frame_time_s as f32).to_radians();
+        let mut changed = 0;
+        for j in 0..nj {
+            for f in 1..self.n_frames() {
+                let prev = self.rotations[(f - 1) * nj + j];
+                let cur = self.rotations[f * nj + j];
+                let angle = prev.angle_to(&cur);
+                if angle > step {
+                    self.rotations[f * nj + j] = prev.try_slerp(&cur, step / angle, 1e-6).unwrap_or(prev);
+                    changed += 1;
+                }
+            }
+        }
+        changed
+    }
+
     /// The pose of frame `f` (clamped to the last frame), into `out`.
     pub fn frame_into(&self, f: usize, out: &mut Pose) {
         let nj = self.skeleton.len();

@@ -118,6 +118,19 @@ fn read_json(path: &Path) -> Result<Value, BodyError> {
         .map_err(|e| BodyError::Mpfb { path: path.to_owned(), message: format!("bad JSON: {e}") })
 }
 
+/// A face group of `base.obj` with the shape targets applied (metres), UVs kept: the
+/// helper garments (`helper-skirt`, `helper-tights`) fitted to the shaped body.
+pub fn load_group(src: &MpfbSource, group: &str) -> Result<PolyMesh, BodyError> {
+    let (mut base, _) = read_obj(&src.base_obj, ObjReadOptions { unit: LengthUnit::Decimetre })?;
+    for (t, w) in &src.targets {
+        ShapeTarget::read(t)?.apply(&mut base.positions, *w)?;
+    }
+    let (mut m, _) = base.group_submesh(group)?;
+    m.group_names.clear();
+    m.face_groups.clear();
+    Ok(m)
+}
+
 /// Builds a skinned body from MakeHuman/MPFB files.
 pub fn load_mpfb(src: &MpfbSource) -> Result<Body, BodyError> {
     let (mut base, _) = read_obj(&src.base_obj, ObjReadOptions { unit: LengthUnit::Decimetre })?;

@@ -32,6 +32,7 @@
 use nalgebra::UnitQuaternion;
 
 use crate::ik::{align_frames, solve_two_bone};
+
 use crate::motion::{Clip, Playback};
 use crate::{Body, BodyError, Pose, Vec3};
 
@@ -509,14 +510,21 @@ impl Retargeter {
                 let hip = self.pos[h];
                 let sol = solve_two_bone(hip, leg.upper, leg.lower, target, pole);
                 frame.reached[k] = sol.reached;
-                let line = sol.end - hip;
-                let side = (sol.middle - hip) - (sol.middle - hip).dot(&line) / line.norm_squared().max(1e-12) * line;
-                let side = if side.norm() > 1e-6 { side } else { pole };
-                // The knee bends forward (+Z) at rest.
-                let thigh = align_frames(leg.rest_thigh, Vec3::z(), sol.middle - hip, side);
-                let shin = align_frames(leg.rest_shin, Vec3::z(), sol.end - sol.middle, side);
-                self.rot[h] = thigh * self.target_rest_rot[h];
-                self.rot[kn] = shin * self.target_rest_rot[kn];
+                // Correct the copied thigh and shin by the smallest rotations onto the
+                // solved directions: the copied rotations carry the twist, which stays
+                // continuous. (Rebuilding the frame from the knee's side vector flips
+                // the thigh 180° about its axis whenever the leg straightens.)
+                let bone_dir = |rot: UnitQuaternion<f32>, rest_rot: UnitQuaternion<f32>, rest: Vec3| {
+                    rot * (rest_rot.inverse() * rest)
+                };
+                let thigh_now = bone_dir(self.rot[h], self.target_rest_rot[h], leg.rest_thigh);
+                let r1 = UnitQuaternion::rotation_between(&thigh_now, &(sol.middle - hip))
+                    .unwrap_or_else(UnitQuaternion::identity);
+                let shin_now = r1 * bone_dir(self.rot[kn], self.target_rest_rot[kn], leg.rest_shin);
+                let r2 = UnitQuaternion::rotation_between(&shin_now, &(sol.end - sol.middle))
+                    .unwrap_or_else(UnitQuaternion::identity);
+                self.rot[h] = r1 * self.rot[h];
+                self.rot[kn] = r2 * r1 * self.rot[kn];
             }
         }
         out.local_rotations.clear();

@@ -66,8 +66,9 @@ const TINY: &str = "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Y
 #[test]
 fn sampling_interpolates_loops_and_clamps() {
     let bvh = Bvh::parse(TINY, "tiny.bvh".as_ref()).expect("parses");
-    let clip =
-        bvh.to_clip(nuno_body::bvh::BvhImport { metres_per_unit: Some(1.0), up: Some(UpAxis::Y) }).expect("converts");
+    let clip = bvh
+        .to_clip(nuno_body::bvh::BvhImport { metres_per_unit: Some(1.0), up: Some(UpAxis::Y), ..Default::default() })
+        .expect("converts");
     let mut pose = clip.skeleton().rest_pose();
     let mut g = Vec::new();
     let end_at = |t: f64, mode: Playback, pose: &mut nuno_body::Pose, g: &mut Vec<_>| {
@@ -156,5 +157,24 @@ fn truncated_and_corrupted_clips_fail_cleanly() {
                 }
             }
         }
+    }
+}
+
+/// Capture glitches: the dance 05_06 has solver flips (its right knee jumps ~25 cm
+/// within 1/120 s during the spins); the repair finds them, and finds few elsewhere.
+#[test]
+fn glitches_are_found_where_the_data_has_them() {
+    for &(file, ..) in CLIPS {
+        let bvh = Bvh::read(&shared_data(file)).expect("parses");
+        let mut clip = bvh
+            .to_clip(nuno_body::bvh::BvhImport { repair_glitches_deg_per_s: None, ..Default::default() })
+            .expect("converts");
+        let n = clip.repair_glitches(2500.0);
+        let share = n as f64 / (clip.n_frames() * clip.skeleton().len()) as f64;
+        eprintln!("{file}: {n} joint-frames repaired ({:.3}%)", 100.0 * share);
+        if file.ends_with("05_06.bvh") {
+            assert!(n > 10, "the dance's flips are found");
+        }
+        assert!(share < 0.01, "{file}: repairs stay rare ({:.2}%)", 100.0 * share);
     }
 }

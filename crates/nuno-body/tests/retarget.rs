@@ -282,3 +282,46 @@ fn a_detached_limb_fails_the_shape_check() {
         .fold(0.0f32, f32::max);
     assert!(worst > 12.0, "a detached forearm stretched an edge only {worst:.1}×");
 }
+
+/// The retargeted body moves as continuously as its source: between capture frames no
+/// skinned vertex moves more than 2.5× the source's fastest joint (scaled by the leg
+/// ratio; rotation swings a vertex farther than its joint moves) plus 5 cm. (CMU clips jump from their calibration T-pose into the motion at
+/// frame 1, and 05_06 has a 28 m/s glitch at frame 165: those jumps are the source's.) A limb flipping about its own axis (a
+/// discontinuous IK twist) moved thigh vertices 30–50 cm while the source's joints moved
+/// about 1 cm: this test caught that.
+#[test]
+fn motion_is_as_continuous_as_its_source() {
+    for body in bodies() {
+        let mut poser = BodyPoser::default();
+        for file in ALL_CLIPS {
+            let c = clip(file);
+            for method in [Method::Paper, Method::CopyRotations] {
+                let mut r = Retargeter::new(&body, &c, RetargetOptions { method, ..Default::default() }).expect("maps");
+                let mut pose = body.skeleton.rest_pose();
+                let mut sp = c.skeleton().rest_pose();
+                let mut sg = Vec::new();
+                let mut prev: Option<(Vec<nuno_body::Vec3>, Vec<nuno_body::Vec3>)> = None;
+                for f in 0..c.n_frames() {
+                    r.pose_at(&c, f as f64 * c.frame_time_s(), Playback::Clamp, &mut pose);
+                    poser.pose(&body, &pose);
+                    c.frame_into(f, &mut sp);
+                    c.skeleton().globals_into(&sp, &mut sg);
+                    let joints: Vec<nuno_body::Vec3> = sg.iter().map(|g| g.translation.vector).collect();
+                    if let Some((pv, pj)) = &prev {
+                        let body_move =
+                            pv.iter().zip(poser.positions()).map(|(a, b)| (a - b).norm()).fold(0.0f32, f32::max);
+                        let src_move =
+                            pj.iter().zip(&joints).map(|(a, b)| (a - b).norm()).fold(0.0f32, f32::max) * r.leg_ratio();
+                        assert!(
+                            body_move <= 2.5 * src_move + 0.05,
+                            "{file} {method:?} frame {f}: a vertex moved {:.0} mm while the source's fastest joint moved {:.0} mm",
+                            body_move * 1e3,
+                            src_move * 1e3
+                        );
+                    }
+                    prev = Some((poser.positions().to_vec(), joints));
+                }
+            }
+        }
+    }
+}
