@@ -14,7 +14,7 @@ fn coarse_frame(c: &mut Criterion) {
     for n in [300u32, 1000, 3000] {
         for integrator in IntegratorKind::ALL {
             let config = SceneConfig::with_particles(SceneKind::PinnedSwing, n);
-            let params = SimParams { integrator, ..SimParams::default() };
+            let params = SimParams::for_integrator(integrator);
             let Ok(mut scene) = scenes::build(&config, &Material::default(), &params) else {
                 panic!("scene builds");
             };

@@ -1,6 +1,5 @@
 use crate::{
-    ClothModel, CoarseError, Contact, Integrator, SimParams, SimStats, SpringKind, State, StrainLimit, Substeps,
-    System, stable_dt,
+    ClothModel, CoarseError, Contact, Integrator, SimParams, SimStats, State, StrainLimit, Substeps, System, stable_dt,
 };
 
 /// What the caller does around each substep: move kinematic particles before it,
@@ -51,10 +50,17 @@ pub struct Cloth {
     contacts: Vec<Contact>,
     saved: State,
     saved_contacts: Vec<Contact>,
+    held: Vec<bool>,
+    strain_before: Vec<f32>,
     time_s: f64,
     stats: SimStats,
     dt_scale: f32,
+    clean_steps: u32,
 }
+
+/// Clean steps after a recovery before the substep may double back (half a second at
+/// 60 steps per second).
+const RECOVERY_HOLD_STEPS: u32 = 30;
 
 impl Cloth {
     /// A cloth from a model and an initial state, with the given parameters.
@@ -80,9 +86,12 @@ impl Cloth {
             integrator,
             contacts: Vec::new(),
             saved_contacts: Vec::new(),
+            held: Vec::new(),
+            strain_before: Vec::new(),
             time_s: 0.0,
             stats: SimStats::default(),
             dt_scale: 1.0,
+            clean_steps: 0,
         })
     }
 
@@ -132,7 +141,11 @@ impl Cloth {
         let n = match self.params.substeps {
             Substeps::Fixed(n) => n.max(1),
             Substeps::Auto { safety } => {
-                let limit = stable_dt(self.params.integrator, self.model.max_angular_frequency()) * safety;
+                let limit = stable_dt(
+                    self.params.integrator,
+                    self.model.max_angular_frequency(),
+                    self.model.material().damping_ratio,
+                ) * safety;
                 let limit = limit.min(self.params.implicit_max_dt_s.max(1e-6));
                 (dt_s / limit).ceil().clamp(1.0, 100_000.0) as u32
             }
@@ -147,9 +160,9 @@ impl Cloth {
     /// and the whole step is redone with half the substep, as often as `max_halvings`
     /// allows. (Reverting only the failing substep is not enough: an unstable mode grows
     /// for several substeps before any bound trips, so the substep before is already
-    /// spoilt.) The reduced substep carries over into the next step and doubles back
-    /// towards the planned one after every step that ran clean, so a scene at the edge
-    /// of stability runs at the step it can take. [`Cloth::stats`] counts detections and
+    /// spoilt.) The reduced substep carries over into the next steps and doubles back
+    /// towards the planned one after 30 clean steps, so a scene at the edge of
+    /// stability runs at the step it can take. [`Cloth::stats`] counts detections and
     /// recoveries. If even the smallest substep fails, the state at the start of the
     /// step is kept and an error is returned.
     pub fn step(&mut self, dt_s: f32, hook: &mut dyn StepHook) -> Result<StepReport, CoarseError> {
@@ -194,8 +207,16 @@ impl Cloth {
         if blew_up {
             self.stats.recoveries += 1;
             report.recoveries = 1;
+            self.clean_steps = 0;
         } else {
-            self.dt_scale = (self.dt_scale * 2.0).min(1.0);
+            // Double back only after a run of clean steps: doubling at once cycles a
+            // scene at the edge of stability through marginally unstable steps that
+            // grow too slowly to trip, and its energy creeps up step after step.
+            self.clean_steps += 1;
+            if self.dt_scale < 1.0 && self.clean_steps >= RECOVERY_HOLD_STEPS {
+                self.dt_scale = (self.dt_scale * 2.0).min(1.0);
+                self.clean_steps = 0;
+            }
         }
         report.max_strain = self.model.strain_stats(&self.state.x).0;
         report.solver_iterations = self.integrator.last_solver_iterations();
@@ -209,6 +230,10 @@ impl Cloth {
 
     fn substep(&mut self, h: f32, hook: &mut dyn StepHook) -> Result<(), String> {
         hook.before_substep(self.time_s, h, &mut self.state);
+        self.strain_before.clear();
+        for s in self.model.springs.iter().take(self.model.n_structural()) {
+            self.strain_before.push((self.state.x[s.j as usize] - self.state.x[s.i as usize]).norm() / s.rest_length_m);
+        }
         let sys = System {
             model: &self.model,
             gravity: self.params.gravity_m_per_s2,
@@ -218,16 +243,53 @@ impl Cloth {
         };
         self.integrator.step(&sys, &mut self.state, h);
         if let Some(limit) = self.params.strain_limit {
-            self.stats.strain_corrections += limit_strain(&self.model, &mut self.state, limit);
+            self.stats.strain_corrections += limit_strain(&self.model, &mut self.state, limit, None);
         }
+        // Runaway strain is an integrator failure only before collisions move anything:
+        // a body that drags cloth along (a kick through a skirt) strains it too, and
+        // halving the step would not help that.
+        self.check_strain()?;
         self.contacts.clear();
         hook.after_substep(self.time_s + f64::from(h), &mut self.state, &mut self.contacts);
+        if let Some(limit) = self.params.strain_limit
+            && !self.contacts.is_empty()
+        {
+            // Collision pushed particles out and may have re-stretched springs; limit
+            // again with the touching particles held, so only free cloth gives way and
+            // nothing is pushed back in.
+            self.held.clear();
+            self.held.resize(self.state.x.len(), false);
+            for c in &self.contacts {
+                self.held[c.particle as usize] = true;
+            }
+            self.stats.strain_corrections += limit_strain(&self.model, &mut self.state, limit, Some(&self.held));
+        }
         self.check()?;
         self.time_s += f64::from(h);
         Ok(())
     }
 
-    /// The blow-up detector: non-finite values, runaway speed, runaway strain.
+    /// The strain part of the blow-up detector: a structural spring beyond
+    /// `max_strain` that also grew by more than `max_strain_growth` in this substep's
+    /// integration. (Unstable modes grow every substep; cloth a body holds stretched
+    /// stays stretched without growing, and is not the integrator's failure.)
+    fn check_strain(&self) -> Result<(), String> {
+        let lim = &self.params.blowup;
+        for (s, &before) in self.model.springs.iter().zip(&self.strain_before) {
+            let ratio = (self.state.x[s.j as usize] - self.state.x[s.i as usize]).norm() / s.rest_length_m;
+            let growing = ratio > 1.0 + lim.max_strain && ratio - before > lim.max_strain_growth;
+            // Beyond twice the bound nothing physical holds a spring: trip regardless.
+            if growing || ratio > 1.0 + 2.0 * lim.max_strain {
+                return Err(format!(
+                    "spring {}–{} is stretched to {ratio:.2}× its rest length (from {before:.2}× one substep before)",
+                    s.i, s.j
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The rest of the blow-up detector: non-finite values and runaway speed.
     fn check(&self) -> Result<(), String> {
         let lim = &self.params.blowup;
         let max_v2 = lim.max_speed_m_per_s * lim.max_speed_m_per_s;
@@ -239,30 +301,22 @@ impl Cloth {
                 return Err(format!("particle {i} moves at {:.1} m/s", v.norm()));
             }
         }
-        for s in &self.model.springs {
-            let l = (self.state.x[s.j as usize] - self.state.x[s.i as usize]).norm();
-            if l > (1.0 + lim.max_strain) * s.rest_length_m && s.kind == SpringKind::Structural {
-                return Err(format!(
-                    "spring {}–{} is stretched to {:.2}× its rest length",
-                    s.i,
-                    s.j,
-                    l / s.rest_length_m
-                ));
-            }
-        }
         Ok(())
     }
 }
 
 /// Provot-style strain limiting over structural springs; returns corrections made.
-fn limit_strain(model: &ClothModel, state: &mut State, limit: StrainLimit) -> u64 {
+/// Particles marked in `held` do not move (as if kinematic).
+fn limit_strain(model: &ClothModel, state: &mut State, limit: StrainLimit, held: Option<&[bool]>) -> u64 {
     let inv_mass = model.inv_mass();
+    let held_at = |i: usize| held.is_some_and(|h| h[i]);
     let mut corrections = 0;
     for _ in 0..limit.iterations {
         let mut any = false;
-        for s in model.springs.iter().filter(|s| s.kind == SpringKind::Structural) {
+        for s in model.springs.iter().take(model.n_structural()) {
             let (i, j) = (s.i as usize, s.j as usize);
-            let (wi, wj) = (inv_mass[i], inv_mass[j]);
+            let wi = if held_at(i) { 0.0 } else { inv_mass[i] };
+            let wj = if held_at(j) { 0.0 } else { inv_mass[j] };
             let w = wi + wj;
             if w == 0.0 {
                 continue;

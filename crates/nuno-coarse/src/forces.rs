@@ -33,16 +33,17 @@ impl System<'_> {
         for s in &m.springs {
             let (i, j) = (s.i as usize, s.j as usize);
             let d = x[j] - x[i];
-            let l = d.norm();
-            if l <= 1e-12 {
+            let l2 = d.norm_squared();
+            if l2 <= 1e-24 {
                 continue;
             }
-            let dir = d / l;
-            let stretch = l - s.rest_length_m;
+            // One square root and one reciprocal; no vector divides.
+            let inv_l = 1.0 / l2.sqrt();
+            let stretch = l2 * inv_l - s.rest_length_m;
             let (k, c) = if stretch > 0.0 { (s.k_stretch, s.c_stretch) } else { (s.k_compress, s.c_compress) };
-            // Eq. 1 plus damping along the spring.
-            let mag = k * stretch + c * (v[j] - v[i]).dot(&dir);
-            let fs = mag * dir;
+            // Eq. 1 plus damping along the spring: (k·stretch + c·(dv·d̂)) d̂.
+            let mag = k * stretch + c * (v[j] - v[i]).dot(&d) * inv_l;
+            let fs = (mag * inv_l) * d;
             f[i] += fs;
             f[j] -= fs;
         }

@@ -68,6 +68,9 @@ pub struct ClothModel {
     material: Material,
     /// Unit rest direction of each spring (for the frequency estimate).
     rest_directions: Vec<Vec3>,
+    /// The frequency estimate, kept up to date by `refresh_constants` and
+    /// `set_kinematic` (it solves a 3×3 eigenproblem per particle: not per step).
+    omega_max: f32,
 }
 
 impl ClothModel {
@@ -79,13 +82,15 @@ impl ClothModel {
     ///   third of each triangle (`A`), with `k = E_stretch · A / L²` and
     ///   `k_compress = E_compress · A / L²`;
     /// - two shear springs per quad (its diagonals), each standing for half the quad;
-    /// - bending springs across each interior edge `(a, b)` between faces F₁ and F₂: the
-    ///   neighbour of `a` in F₁ that is not `b` is joined to the neighbour of `a` in F₂
-    ///   that is not `b` (and the same for `b`). On a quad grid these are the classic
-    ///   skip-one springs along grid lines; between triangles they join the two
-    ///   opposite vertices. Each stands for the two faces' mean area.
+    /// - bending springs across each interior edge `(a, b)` (`a < b`) between faces F₁
+    ///   and F₂: the neighbour of `a` in F₁ that is not `b` is joined to the neighbour of
+    ///   `a` in F₂ that is not `b` (and the same through `b` next to a boundary). On a quad grid these are the classic skip-one springs
+    ///   along grid lines; between triangles they join the two opposite vertices. Each
+    ///   stands for the two faces' mean area.
     ///
-    /// Mass: area density × face area, split equally among a face's corners.
+    /// Mass: area density × face area, split equally among a face's corners, with the
+    /// floor of [`Material::min_mass_ratio`]. Spring constants are capped at
+    /// [`Material::max_stiffness_ratio`] × their modulus.
     pub fn from_mesh(mesh: &PolyMesh, topo: &Topology, material: &Material) -> Result<ClothModel, CoarseError> {
         material.validate()?;
         mesh.validate()?;
@@ -105,6 +110,16 @@ impl ClothModel {
         }
         if let Some(v) = mass.iter().position(|&m| m <= 0.0) {
             return Err(nuno_mesh::MeshError::DegenerateFace { face: v, reason: "a vertex belongs to no face" }.into());
+        }
+        // Mass floor, total kept (see Material::min_mass_ratio).
+        let total: f32 = mass.iter().sum();
+        let floor = material.min_mass_ratio * total / n as f32;
+        for m in &mut mass {
+            *m = m.max(floor);
+        }
+        let scale = total / mass.iter().sum::<f32>();
+        for m in &mut mass {
+            *m *= scale;
         }
         let x = &mesh.positions;
         let mut springs = Vec::new();
@@ -146,6 +161,7 @@ impl ClothModel {
                 push(b, d, face_area[f] / 2.0, SpringKind::Shear, &mut springs);
             }
         }
+        let on_boundary = topo.boundary_vertices();
         for (e, &[a, b]) in topo.edges.iter().enumerate() {
             let [f1, f2] = topo.edge_faces[e];
             if f2 == NO_FACE {
@@ -153,7 +169,14 @@ impl ClothModel {
             }
             let (face1, face2) = (&mesh.faces[f1 as usize], &mesh.faces[f2 as usize]);
             let a_b = 0.5 * (face_area[f1 as usize] + face_area[f2 as usize]);
-            for (end, other) in [(a, b), (b, a)] {
+            // Through the first end only, except next to a boundary: on a quad grid every
+            // interior skip-one spring still comes from one of the two perpendicular edges
+            // at its middle vertex, while on an irregular cage both ends doubled the
+            // bending springs (6 per particle, most of all springs). Along a boundary the
+            // one interior edge at a vertex may have it as its second end.
+            let ends: &[(u32, u32)] =
+                if on_boundary[a as usize] || on_boundary[b as usize] { &[(a, b), (b, a)] } else { &[(a, b)] };
+            for &(end, other) in ends {
                 if let (Some(p), Some(q)) = (neighbour_not(face1, end, other), neighbour_not(face2, end, other)) {
                     push(p, q, a_b, SpringKind::Bend, &mut springs);
                 }
@@ -170,6 +193,7 @@ impl ClothModel {
             area,
             material: *material,
             rest_directions,
+            omega_max: 0.0,
         };
         model.refresh_constants();
         Ok(model)
@@ -186,14 +210,21 @@ impl ClothModel {
                 SpringKind::Bend => (m.bend_n_per_m, m.bend_n_per_m),
             };
             let l2 = (s.rest_length_m * s.rest_length_m).max(1e-12);
-            s.k_stretch = e_s * s.area_m2 / l2;
-            s.k_compress = e_c * s.area_m2 / l2;
+            let cap = m.max_stiffness_ratio;
+            s.k_stretch = (e_s * s.area_m2 / l2).min(cap * e_s);
+            s.k_compress = (e_c * s.area_m2 / l2).min(cap * e_c);
             // Reduced mass of the pair; critical damping of a spring is 2·sqrt(k·μ).
             let (mi, mj) = (self.mass[s.i as usize], self.mass[s.j as usize]);
             let mu = mi * mj / (mi + mj);
             s.c_stretch = m.damping_ratio * 2.0 * (s.k_stretch * mu).sqrt();
             s.c_compress = m.damping_ratio * 2.0 * (s.k_compress * mu).sqrt();
         }
+        self.omega_max = self.max_angular_frequency_at(&self.rest_directions);
+    }
+
+    /// Number of structural springs: they come first in [`ClothModel::springs`].
+    pub fn n_structural(&self) -> usize {
+        self.springs.iter().take_while(|s| s.kind == SpringKind::Structural).count()
     }
 
     /// Number of particles.
@@ -226,6 +257,7 @@ impl ClothModel {
         let n_particles = self.n_particles();
         let m = *self.mass.get(i).ok_or(CoarseError::NoSuchParticle { index: i, n_particles })?;
         self.inv_mass[i] = if kinematic { 0.0 } else { 1.0 / m };
+        self.omega_max = self.max_angular_frequency_at(&self.rest_directions);
         Ok(())
     }
 
@@ -244,7 +276,7 @@ impl ClothModel {
     /// (`docs/stability.md`) measures how close it is; [`crate::stable_dt`] turns it
     /// into a step.
     pub fn max_angular_frequency(&self) -> f32 {
-        self.max_angular_frequency_at(&self.rest_directions)
+        self.omega_max
     }
 
     fn max_angular_frequency_at(&self, dirs: &[Vec3]) -> f32 {

@@ -10,20 +10,22 @@ pub struct Material {
     /// Mass per area (kg/m²). Default 0.15: a light dress cotton or a blouse poplin
     /// weighs 100–150 g/m².
     pub area_density_kg_per_m2: f32,
-    /// Stretch modulus for springs *longer* than rest (N/m). Default 600: real woven
-    /// cloth is stiffer (~10⁴ N/m), but the coarse model caps strain with
-    /// [`StrainLimit`], so this only needs to keep strain small between corrections
-    /// while allowing the few substeps per frame that real time demands.
+    /// Stretch modulus for springs *longer* than rest (N/m). Default 50. Real woven
+    /// cloth is far stiffer (~10⁴ N/m), but the coarse model caps strain with
+    /// [`StrainLimit`], so this only has to keep strain small between corrections, and
+    /// the explicit step grows as 1/√E: at 50 N/m a 300-particle garment takes ~9 RK4
+    /// substeps per 1/60 s frame, at 600 N/m ~31 (measured on the shared garments).
+    /// A garment's own weight (~1 N over a 0.8 m waist) strains it ~2% at 50 N/m.
     pub stretch_n_per_m: f32,
-    /// Modulus for springs *shorter* than rest (N/m). Default 6 (1% of stretch): the
+    /// Modulus for springs *shorter* than rest (N/m). Default 0.5 (1% of stretch): the
     /// coarse cloth may shrink almost freely; the wrinkle stage turns the shrinkage back
     /// into surface length (M2).
     pub compress_n_per_m: f32,
-    /// Modulus of the quad-diagonal shear springs (N/m), in both directions. Default 60:
-    /// woven cloth shears far more easily than it stretches.
+    /// Modulus of the quad-diagonal shear springs (N/m), in both directions. Default 5
+    /// (10% of stretch): woven cloth shears far more easily than it stretches.
     pub shear_n_per_m: f32,
-    /// Modulus of the bending springs (N/m), in both directions. Default 3: enough to
-    /// keep a coarse cage from crumpling into a ball, little enough to drape.
+    /// Modulus of the bending springs (N/m), in both directions. Default 1 (2% of
+    /// stretch): enough to keep a coarse cage from crumpling, little enough to drape.
     pub bend_n_per_m: f32,
     /// Spring damping as a fraction of each spring's critical damping (dimensionless).
     /// Default 0.05: takes out particle-scale jitter, keeps the gross swing.
@@ -31,18 +33,31 @@ pub struct Material {
     /// Linear air drag per area (kg/(m²·s)); force `-c · A · (v - wind)`. Default 0.1:
     /// slows a falling sheet noticeably only at several m/s.
     pub air_drag_kg_per_m2_s: f32,
+    /// Largest spring constant, as a multiple of its modulus (dimensionless). Default
+    /// 1.5. `k = E·A/L²` gives a short spring between big elements several times `E`
+    /// (6× in decimated garment cages, measured), and the stiffest spring sets the
+    /// explicit step for the whole garment. Strain limiting keeps the cloth from
+    /// stretching where a capped spring gives way.
+    pub max_stiffness_ratio: f32,
+    /// Smallest particle mass, as a fraction of the mean (dimensionless). Default 0.5.
+    /// Boundary particles of irregular cages carry as little as 1% of the mean area,
+    /// and the lightest particle sets the explicit step; lighter particles are raised
+    /// to this floor and all masses rescaled so the garment's total mass is kept.
+    pub min_mass_ratio: f32,
 }
 
 impl Default for Material {
     fn default() -> Self {
         Material {
             area_density_kg_per_m2: 0.15,
-            stretch_n_per_m: 600.0,
-            compress_n_per_m: 6.0,
-            shear_n_per_m: 60.0,
-            bend_n_per_m: 3.0,
+            stretch_n_per_m: 50.0,
+            compress_n_per_m: 0.5,
+            shear_n_per_m: 5.0,
+            bend_n_per_m: 1.0,
             damping_ratio: 0.05,
             air_drag_kg_per_m2_s: 0.1,
+            max_stiffness_ratio: 1.5,
+            min_mass_ratio: 0.5,
         }
     }
 }
@@ -60,6 +75,11 @@ impl Material {
             return Err(bad("damping_ratio", self.damping_ratio, "at most 2 (heavily over-damped)"));
         }
         non_negative("air_drag_kg_per_m2_s", self.air_drag_kg_per_m2_s)?;
+        positive("max_stiffness_ratio", self.max_stiffness_ratio)?;
+        non_negative("min_mass_ratio", self.min_mass_ratio)?;
+        if self.min_mass_ratio > 1.0 {
+            return Err(bad("min_mass_ratio", self.min_mass_ratio, "at most 1 (the mean)"));
+        }
         if self.compress_n_per_m > self.stretch_n_per_m {
             return Err(bad("compress_n_per_m", self.compress_n_per_m, "at most stretch_n_per_m (M2)"));
         }
@@ -91,13 +111,15 @@ pub struct StrainLimit {
     /// Largest allowed stretch `(l - L) / L` (dimensionless). Default 0.08: the
     /// acceptance bound is 10%, and a pass does not reach the cap exactly.
     pub max_strain: f32,
-    /// Gauss–Seidel passes per substep. Default 4.
+    /// Gauss–Seidel passes per substep (stops early when nothing moves). Default 8:
+    /// at the default 50 N/m the limit carries a hanging garment, and 4 passes left a
+    /// full-resolution pair of pants (886 particles) at 11.5%.
     pub iterations: u32,
 }
 
 impl Default for StrainLimit {
     fn default() -> Self {
-        StrainLimit { max_strain: 0.08, iterations: 4 }
+        StrainLimit { max_strain: 0.08, iterations: 8 }
     }
 }
 
@@ -108,6 +130,12 @@ pub struct BlowUpLimits {
     /// (three times its rest length): no cloth survives that; a stable run with strain
     /// limiting stays near 0.1.
     pub max_strain: f32,
+    /// …and grew by more than this (in rest lengths) in one substep's integration.
+    /// Default 0.05. Unstable modes grow every substep; a stretch the body imposes is
+    /// pulled back by the springs during integration (and re-imposed by the collision
+    /// after it), so it does not grow there. 0.5 let unstable modes run too long
+    /// before tripping for recovery to work (measured in the recovery test).
+    pub max_strain_growth: f32,
     /// A particle faster than this (m/s) is a blow-up. Default 40: a sprinter's hand
     /// peaks near 15 m/s; unstable modes grow exponentially past any such bound.
     pub max_speed_m_per_s: f32,
@@ -118,7 +146,7 @@ pub struct BlowUpLimits {
 
 impl Default for BlowUpLimits {
     fn default() -> Self {
-        BlowUpLimits { max_strain: 2.0, max_speed_m_per_s: 40.0, max_halvings: 6 }
+        BlowUpLimits { max_strain: 2.0, max_strain_growth: 0.05, max_speed_m_per_s: 40.0, max_halvings: 6 }
     }
 }
 
@@ -134,7 +162,8 @@ pub struct SimParams {
     pub friction: f32,
     /// Which integrator. Default RK4, the paper's.
     pub integrator: IntegratorKind,
-    /// Substep policy. Default `Auto { safety: 0.9 }`.
+    /// Substep policy. Default `Auto { safety: 0.9 }`, RK4's documented safety; use
+    /// [`SimParams::for_integrator`] to get another integrator's.
     pub substeps: Substeps,
     /// Largest substep the implicit integrator takes (s); it has no stability limit,
     /// so this bounds its error instead. Default 1/60 s.
@@ -161,6 +190,12 @@ impl Default for SimParams {
 }
 
 impl SimParams {
+    /// The defaults with `integrator` and its documented safety
+    /// ([`IntegratorKind::safety`]).
+    pub fn for_integrator(integrator: IntegratorKind) -> Self {
+        SimParams { integrator, substeps: Substeps::Auto { safety: integrator.safety() }, ..SimParams::default() }
+    }
+
     /// Checks every field is finite and in range.
     pub fn validate(&self) -> Result<(), CoarseError> {
         for (name, v) in [("gravity_m_per_s2", self.gravity_m_per_s2), ("wind_m_per_s", self.wind_m_per_s)] {
@@ -179,6 +214,7 @@ impl SimParams {
             positive("strain_limit.max_strain", s.max_strain)?;
         }
         positive("blowup.max_strain", self.blowup.max_strain)?;
+        non_negative("blowup.max_strain_growth", self.blowup.max_strain_growth)?;
         positive("blowup.max_speed_m_per_s", self.blowup.max_speed_m_per_s)?;
         Ok(())
     }

@@ -75,7 +75,7 @@ impl Probe {
     /// The theoretical largest stable step of this probe's integrator ([`stable_dt`]).
     pub fn theoretical_dt(&self) -> f32 {
         match scenes::build(&self.scene, &self.material, &SimParams::default()) {
-            Ok(s) => stable_dt(self.integrator, s.cloth.model().max_angular_frequency()),
+            Ok(s) => stable_dt(self.integrator, s.cloth.model().max_angular_frequency(), self.material.damping_ratio),
             Err(_) => 0.0,
         }
     }

@@ -11,7 +11,7 @@ fn golden_canonical_scenes() {
     for kind in SceneKind::ALL {
         for integrator in IntegratorKind::ALL {
             let config = SceneConfig::with_particles(kind, 289);
-            let params = SimParams { integrator, ..Default::default() };
+            let params = SimParams::for_integrator(integrator);
             let mut scene = scenes::build(&config, &Material::default(), &params).expect("builds");
             let mut max_strain = 0.0f32;
             for _ in 0..120 {

@@ -114,7 +114,7 @@ fn implicit_is_stable_at_a_full_frame_and_dissipates() {
         *v = Vec3::new((k as f32 * 0.7).sin(), (k as f32 * 1.3).cos(), 0.0) * 0.3;
     }
     let e0 = m.energy(&state, Vec3::zeros()).total_j();
-    let dt_rk4 = nuno_coarse::stable_dt(IntegratorKind::Rk4, m.max_angular_frequency());
+    let dt_rk4 = nuno_coarse::stable_dt(IntegratorKind::Rk4, m.max_angular_frequency(), 0.0);
     let params = SimParams {
         gravity_m_per_s2: Vec3::zeros(),
         strain_limit: None,

@@ -1,15 +1,13 @@
 //! The safety margins the stability sweep (docs/stability.md) justifies.
 //!
-//! Measured there: RK4 and symplectic Euler stay stable up to their estimated step
-//! (`stable_dt`) on both scenes at every stiffness, and blow up by 1.4–2× beyond it.
-//! Here: stable at the documented step (0.9 × estimate, the `Auto` default), the
-//! detector trips at 2.5×, and recovery by halving brings such a run through.
+//! Measured there: RK4 and symplectic Euler stay stable at their documented fraction
+//! of the estimated step (`IntegratorKind::safety`: 0.9 and 0.75) on both scenes at
+//! every stiffness and size, and blow up beyond it. Here: stable at the documented
+//! step, the detector trips at 2.5×, and recovery by halving brings such a run through.
 
 use nuno_coarse::scenes::{self, SceneConfig, SceneKind};
 use nuno_coarse::stability::{Outcome, Probe};
 use nuno_coarse::{BlowUpLimits, CoarseError, Contact, IntegratorKind, Material, SimParams, State, StepHook, Substeps};
-
-const DOCUMENTED_SAFETY: f32 = 0.9;
 
 fn probe(kind: SceneKind, e: f32, integrator: IntegratorKind) -> Probe {
     Probe {
@@ -31,11 +29,11 @@ fn explicit_integrators_are_stable_at_the_documented_step_and_blow_up_beyond() {
             for integrator in [IntegratorKind::Rk4, IntegratorKind::SymplecticEuler] {
                 let p = probe(kind, e, integrator);
                 let dt = p.theoretical_dt();
-                let ok = Probe { dt_s: DOCUMENTED_SAFETY * dt, ..p }.run().expect("builds");
+                let ok = Probe { dt_s: integrator.safety() * dt, ..p }.run().expect("builds");
                 assert_eq!(
                     ok.classify(&reference),
                     Outcome::Stable,
-                    "{} {} E={e}: at 0.9× the estimate ({:.2e} s)",
+                    "{} {} E={e}: at the documented safety × the estimate ({:.2e} s)",
                     kind.name(),
                     integrator.name(),
                     dt
@@ -70,7 +68,11 @@ fn recovery_brings_an_unstable_step_through() {
     let config = SceneConfig::with_particles(SceneKind::SphereDrape, 121);
     let material = Material { stretch_n_per_m: 3000.0, ..Default::default() };
     let built = scenes::build(&config, &material, &SimParams::default()).expect("builds");
-    let dt = nuno_coarse::stable_dt(IntegratorKind::Rk4, built.cloth.model().max_angular_frequency());
+    let dt = nuno_coarse::stable_dt(
+        IntegratorKind::Rk4,
+        built.cloth.model().max_angular_frequency(),
+        material.damping_ratio,
+    );
     let frame = 1.0 / 60.0;
     let n = (frame / (2.5 * dt)).floor().max(1.0) as u32;
     let params = SimParams { substeps: Substeps::Fixed(n), strain_limit: None, ..Default::default() };
@@ -127,9 +129,9 @@ fn a_nan_from_a_hook_is_detected_and_undone() {
     assert!(scene.cloth.state().x.iter().all(|p| p.iter().all(|c| c.is_finite())));
 }
 
-/// The sweep's thinnest margin: symplectic Euler at 3,025 particles, whose first
-/// blow-up came at 0.99× the estimate. At the documented 0.9× both explicit
-/// integrators still run clean there.
+/// The sweep's thinnest margins are on the largest sheet (3,025 particles): RK4 blew
+/// up there at 1.0× the estimate, symplectic Euler at 0.8×. At their documented
+/// safeties (0.9, 0.75) both run clean there.
 #[test]
 fn largest_sheet_is_stable_at_the_documented_step() {
     let scene = SceneConfig::with_particles(SceneKind::PinnedSwing, 3025);
@@ -143,7 +145,7 @@ fn largest_sheet_is_stable_at_the_documented_step() {
     };
     for integrator in [IntegratorKind::Rk4, IntegratorKind::SymplecticEuler] {
         let p = Probe { integrator, ..base };
-        let t = Probe { dt_s: DOCUMENTED_SAFETY * p.theoretical_dt(), ..p }.run().expect("builds");
+        let t = Probe { dt_s: integrator.safety() * p.theoretical_dt(), ..p }.run().expect("builds");
         assert!(t.blew_up_at_s.is_none(), "{} blew up at {:?}", integrator.name(), t.blew_up_at_s);
     }
 }

@@ -57,6 +57,18 @@ impl IntegratorKind {
         }
     }
 
+    /// The fraction of [`stable_dt`] that `Substeps::Auto` should use, from the
+    /// stability sweep (docs/stability.md): RK4 0.9 (it held at 0.9× on every sheet up
+    /// to 3,025 particles and blew up at 1.0× on the largest), symplectic Euler 0.75
+    /// (held at 0.75×, blew up at 0.8× on the largest), implicit Euler 1.0 (no limit).
+    pub fn safety(self) -> f32 {
+        match self {
+            IntegratorKind::Rk4 => 0.9,
+            IntegratorKind::SymplecticEuler => 0.75,
+            IntegratorKind::ImplicitEuler => 1.0,
+        }
+    }
+
     /// The stability limit `ω·dt` for an undamped oscillation; infinite for implicit.
     pub fn stability_limit(self) -> f32 {
         match self {
@@ -68,13 +80,24 @@ impl IntegratorKind {
 }
 
 /// The largest stable step (s) of an integrator for a spring network whose highest
-/// angular frequency is `omega_max` (see [`crate::ClothModel::max_angular_frequency`]).
+/// angular frequency is `omega_max` (see [`crate::ClothModel::max_angular_frequency`])
+/// and whose springs are damped at `damping_ratio` of critical.
 ///
-/// `stability_limit / ω_max`; infinite for the implicit integrator. Damping in the
-/// default material is a few per cent of critical and moves these limits by less than
-/// that, so it is left out.
-pub fn stable_dt(kind: IntegratorKind, omega_max: f32) -> f32 {
-    if omega_max <= 0.0 { f32::INFINITY } else { kind.stability_limit() / omega_max }
+/// `limit / ω_max`, infinite for the implicit integrator. For symplectic Euler the
+/// damping is explicit and narrows the limit from 2 to `2(√(1+ζ²) − ζ)` (1.90 at the
+/// default ζ = 0.05; from the characteristic polynomial of a damped oscillator under
+/// the scheme); RK4's region reaches past the imaginary axis, so damping does not
+/// shrink its limit and it is left out there.
+pub fn stable_dt(kind: IntegratorKind, omega_max: f32, damping_ratio: f32) -> f32 {
+    if omega_max <= 0.0 {
+        return f32::INFINITY;
+    }
+    let zeta = damping_ratio.max(0.0);
+    let limit = match kind {
+        IntegratorKind::SymplecticEuler => 2.0 * ((1.0 + zeta * zeta).sqrt() - zeta),
+        k => k.stability_limit(),
+    };
+    limit / omega_max
 }
 
 /// One integration scheme. Implementations own their scratch buffers, so a step
