@@ -48,12 +48,19 @@ impl Anchor {
     }
 }
 
-/// How strongly particles are carried along with the body before each step (M6).
+/// How strongly particles are carried along with the body (M6).
 ///
-/// Open question of method.md M6, settled by the twirl scene in the `nuno` tests:
-/// carrying *every* particle glues a skirt hem to the legs, carrying none lets fast
-/// limbs pass through the cloth. The default carries particles in contact fully and
-/// fades to none with distance.
+/// Open question of method.md M6, settled by scenes (docs/pipeline.md): carrying
+/// *every* particle glues a skirt hem to the legs (mean hem radius 0.20 m against
+/// 0.34 m uncarried in the 05_06 twirl), as the paper feared. The paper carries
+/// particles because with one large step per frame the body passes through the cloth;
+/// nuno instead moves the body continuously through the frame's substeps, so a limb
+/// advances ~1–2 cm at a time and pushes cloth ahead of it. Measured that way,
+/// carrying particles adds no protection and costs strain and penetration wherever the
+/// skin under them stretches (a 02_01 walk: long skirt 14.6 mm deep carried in contact,
+/// 0.9 mm uncarried; pants 98% peak strain against 16%). The default is therefore
+/// [`FollowPolicy::None`]; the others stay for comparison and for callers who step the
+/// cloth once per frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum FollowPolicy {
     /// Never carry particles (collision alone keeps them out).
@@ -71,12 +78,17 @@ pub enum FollowPolicy {
 }
 
 impl Default for FollowPolicy {
+    /// [`FollowPolicy::None`]; see the type's docs for the measurements behind it.
+    fn default() -> Self {
+        FollowPolicy::None
+    }
+}
+
+impl FollowPolicy {
     /// `Contact { full_within_m: 0.01, none_beyond_m: 0.04 }`: the coarse collision
     /// margin is a few mm, so particles resting on the body are within 1 cm; 4 cm is
     /// about one coarse edge.
-    fn default() -> Self {
-        FollowPolicy::Contact { full_within_m: 0.01, none_beyond_m: 0.04 }
-    }
+    pub const CONTACT: FollowPolicy = FollowPolicy::Contact { full_within_m: 0.01, none_beyond_m: 0.04 };
 }
 
 impl FollowPolicy {

@@ -32,6 +32,12 @@ pub struct CacheParams {
     /// per call. Default 4: with one refresh per frame, a walk stuck in a wrong local
     /// minimum (between the legs, under the arm) recovers within 4 frames.
     pub refresh_period: u32,
+    /// Points whose nearest vertex is farther than this (m) are restarted from the
+    /// landmarks on *every* refresh. Default 0.02. A point far from its cached vertex
+    /// is where a walk is most likely stuck on the wrong limb (a skirt particle that a
+    /// stride pushed into the other leg, measured), and a wrong large distance would
+    /// also exempt it from collision checks.
+    pub verify_beyond_m: f32,
 }
 
 impl Default for CacheParams {
@@ -42,6 +48,7 @@ impl Default for CacheParams {
             reseed_jump_m: 0.03,
             max_walk_steps: 256,
             refresh_period: 4,
+            verify_beyond_m: 0.02,
         }
     }
 }
@@ -53,7 +60,8 @@ pub struct CacheStats {
     pub queries: u64,
     /// Steps walked over the vertex graph.
     pub walk_steps: u64,
-    /// Walks re-seeded by the oracle.
+    /// Walks re-seeded: by the oracle on the first update, from the landmarks after a
+    /// jump later.
     pub reseeds: u64,
     /// Points whose walk a landmark restart improved (it had been stuck).
     pub landmark_fixes: u64,
@@ -80,14 +88,24 @@ pub struct Contact {
 }
 
 /// Per query point, the nearest body vertex, kept by local walks (M5).
+///
+/// Each point tracks two hypotheses: its nearest vertex and an alternate in another
+/// basin of the distance field (found by the landmark restarts of
+/// [`NearestCache::refresh`]). Both are walked on every update and the closer wins, so
+/// a skirt particle between the thighs follows whichever thigh comes nearer: a single
+/// downhill walk cannot cross from one basin to the other.
 #[derive(Clone, Debug)]
 pub struct NearestCache {
     nearest: Vec<u32>,
+    alternate: Vec<u32>,
     last_distance: Vec<f32>,
     seeded: bool,
     params: CacheParams,
     stats: CacheStats,
     phase: u32,
+    /// Landmark positions for the blend they were taken at (refilled when it changes).
+    landmark_positions: Vec<Vec3>,
+    landmark_blend: Option<f32>,
 }
 
 impl NearestCache {
@@ -95,11 +113,14 @@ impl NearestCache {
     pub fn new(n_points: usize, params: CacheParams) -> Self {
         NearestCache {
             nearest: vec![0; n_points],
+            alternate: vec![0; n_points],
             last_distance: vec![0.0; n_points],
             seeded: false,
             params,
             stats: CacheStats::default(),
             phase: 0,
+            landmark_positions: Vec::new(),
+            landmark_blend: None,
         }
     }
 
@@ -111,6 +132,11 @@ impl NearestCache {
     /// Counters since creation.
     pub fn stats(&self) -> CacheStats {
         self.stats
+    }
+
+    /// Distance from point `i` to its nearest vertex at the last update (m).
+    pub fn vertex_distance(&self, i: usize) -> f32 {
+        self.last_distance[i]
     }
 
     /// The nearest vertex of every point, as of the last update.
@@ -125,9 +151,10 @@ impl NearestCache {
 
     /// Updates the nearest vertex of every point in `points` (same order every call).
     ///
-    /// The first call seeds every point with the oracle; later calls walk downhill
-    /// from the previous vertex and re-seed only walks that ended far away after a
-    /// jump. `oracle` is refitted to `view.current` at most once per `epoch`.
+    /// The first call seeds every point with the exact oracle (refitted to
+    /// `view.current` at most once per `epoch`); later calls walk downhill from the
+    /// previous vertex and re-seed walks that ended far away after a jump from the
+    /// landmarks, which needs no refit.
     pub fn update(
         &mut self,
         surface: &BodySurface,
@@ -138,25 +165,30 @@ impl NearestCache {
     ) {
         if self.nearest.len() != points.len() {
             self.nearest.resize(points.len(), 0);
+            self.alternate.resize(points.len(), 0);
             self.last_distance.resize(points.len(), 0.0);
             self.seeded = false;
         }
         if !self.seeded {
             oracle.ensure(epoch, view.current);
         }
+        self.landmark_blend = None;
         for (i, &p) in points.iter().enumerate() {
             self.stats.queries += 1;
             let start = if self.seeded { self.nearest[i] } else { self.seed(surface, view, oracle, p) };
-            let (mut v, mut d2, steps) = walk(surface, view, p, start, self.params.max_walk_steps);
-            self.stats.walk_steps += u64::from(steps);
+            if !self.seeded {
+                self.alternate[i] = start;
+            }
+            let (mut v, mut d2) = self.walk_both(surface, view, i, p, start);
             let d = d2.sqrt();
             if self.seeded && d > self.params.reseed_distance_m && d > self.last_distance[i] + self.params.reseed_jump_m
             {
-                oracle.ensure(epoch, view.current);
-                let seed = self.seed(surface, view, oracle, p);
-                let (v2, d2b, steps2) = walk(surface, view, p, seed, self.params.max_walk_steps);
-                self.stats.walk_steps += u64::from(steps2);
-                if d2b < d2 {
+                // A jump: restart from the landmarks (an exact re-seed would refit the
+                // oracle, ~5 ms for the 13,380-vertex body).
+                self.stats.reseeds += 1;
+                if let Some((v2, d2b)) = self.landmark_walk(surface, view, p)
+                    && d2b < d2
+                {
                     (v, d2) = (v2, d2b);
                 }
             }
@@ -166,8 +198,29 @@ impl NearestCache {
         self.seeded = true;
     }
 
-    /// Restarts a rotating share (1 in `refresh_period`) of the points from the two
-    /// landmarks nearest to them and keeps a walk that ends closer than the cached one.
+    /// Walks both hypotheses of point `i` (the nearest from `start`); keeps the closer
+    /// as the nearest and the other as the alternate. Returns (vertex, squared distance).
+    fn walk_both(&mut self, surface: &BodySurface, view: &BodyView<'_>, i: usize, p: Vec3, start: u32) -> (u32, f32) {
+        let (a, da, sa) = walk(surface, view, p, start, self.params.max_walk_steps);
+        if self.alternate[i] == start || self.alternate[i] == a {
+            self.alternate[i] = a;
+            self.stats.walk_steps += u64::from(sa);
+            return (a, da);
+        }
+        let (b, db, sb) = walk(surface, view, p, self.alternate[i], self.params.max_walk_steps);
+        self.stats.walk_steps += u64::from(sa + sb);
+        if db < da {
+            self.alternate[i] = a;
+            (b, db)
+        } else {
+            self.alternate[i] = b;
+            (a, da)
+        }
+    }
+
+    /// Restarts a rotating share (1 in `refresh_period`) of the points, and every point
+    /// farther than `verify_beyond_m` from its vertex, from the two landmarks nearest
+    /// to them, and keeps a walk that ends closer than the cached one.
     ///
     /// Walks descend to local minima of the vertex distance; where two body parts come
     /// close (inner thighs, armpits) a point can track into the wrong basin and stay
@@ -177,38 +230,66 @@ impl NearestCache {
         if !self.seeded || self.nearest.len() != points.len() {
             return;
         }
+        // The body moved since the last refresh: landmark positions are stale.
+        self.landmark_blend = None;
         let period = self.params.refresh_period.max(1) as usize;
         let phase = self.phase as usize % period;
         self.phase = self.phase.wrapping_add(1);
-        for i in (phase..points.len()).step_by(period) {
+        for i in 0..points.len() {
+            // Every frame for points at a suspicious distance; beyond 10 cm nothing of the
+            // body reaches a particle within a frame, so those wait their turn.
+            let suspicious = self.last_distance[i] > self.params.verify_beyond_m && self.last_distance[i] < 0.10;
+            if i % period != phase && !suspicious {
+                continue;
+            }
             let p = points[i];
-            let (mut a, mut b) = ((u32::MAX, f32::INFINITY), (u32::MAX, f32::INFINITY));
-            for &l in surface.landmarks() {
-                let d = (view.position(l) - p).norm_squared();
-                if d < a.1 {
-                    b = a;
-                    a = (l, d);
-                } else if d < b.1 {
-                    b = (l, d);
-                }
-            }
-            let mut best = (self.nearest[i], (view.position(self.nearest[i]) - p).norm_squared());
-            for start in [a.0, b.0] {
-                if start == u32::MAX {
-                    continue;
-                }
-                let (v, d2, steps) = walk(surface, view, p, start, self.params.max_walk_steps);
-                self.stats.walk_steps += u64::from(steps);
-                if d2 < best.1 {
-                    best = (v, d2);
-                }
-            }
-            if best.0 != self.nearest[i] {
+            let current = (self.nearest[i], (view.position(self.nearest[i]) - p).norm_squared());
+            let mut found = self.landmark_walks(surface, view, p);
+            found.push(current);
+            found.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+            found.dedup_by_key(|x| x.0);
+            let best = found[0];
+            if best.0 != current.0 {
                 self.stats.landmark_fixes += 1;
-                self.nearest[i] = best.0;
-                self.last_distance[i] = best.1.sqrt();
+            }
+            self.nearest[i] = best.0;
+            self.last_distance[i] = best.1.sqrt();
+            // The runner-up (another basin, if any) becomes the alternate hypothesis.
+            self.alternate[i] = found.get(1).map_or(best.0, |x| x.0);
+        }
+    }
+
+    /// Walks from the two landmarks nearest `p`; their ends (vertex, squared distance).
+    fn landmark_walks(&mut self, surface: &BodySurface, view: &BodyView<'_>, p: Vec3) -> Vec<(u32, f32)> {
+        if self.landmark_positions.len() != surface.landmarks().len() || self.landmark_blend != Some(view.blend) {
+            self.landmark_positions.clear();
+            self.landmark_positions.extend(surface.landmarks().iter().map(|&l| view.position(l)));
+            self.landmark_blend = Some(view.blend);
+        }
+        let (mut a, mut b) = ((u32::MAX, f32::INFINITY), (u32::MAX, f32::INFINITY));
+        for (&l, q) in surface.landmarks().iter().zip(&self.landmark_positions) {
+            let d = (q - p).norm_squared();
+            if d < a.1 {
+                b = a;
+                a = (l, d);
+            } else if d < b.1 {
+                b = (l, d);
             }
         }
+        let mut ends = Vec::with_capacity(3);
+        for start in [a.0, b.0] {
+            if start != u32::MAX {
+                let (v, d2, steps) = walk(surface, view, p, start, self.params.max_walk_steps);
+                self.stats.walk_steps += u64::from(steps);
+                ends.push((v, d2));
+            }
+        }
+        ends
+    }
+
+    /// The better end of the two landmark walks.
+    fn landmark_walk(&mut self, surface: &BodySurface, view: &BodyView<'_>, p: Vec3) -> Option<(u32, f32)> {
+        self.landmark_walks(surface, view, p).into_iter().min_by(|a, b| a.1.total_cmp(&b.1))
     }
 
     /// The corner of the oracle's closest triangle nearest the oracle's closest point
@@ -225,6 +306,17 @@ impl NearestCache {
             }
         }
         best
+    }
+
+    /// Walks point `i` (now at `p`) from its cached vertex and classifies it: the cheap
+    /// per-substep update, without re-seeding. Call [`NearestCache::update`] once per
+    /// frame for the re-seeding.
+    pub fn track(&mut self, surface: &BodySurface, view: &BodyView<'_>, i: usize, p: Vec3) -> Contact {
+        let (v, d2) = self.walk_both(surface, view, i, p, self.nearest[i]);
+        self.stats.queries += 1;
+        self.nearest[i] = v;
+        self.last_distance[i] = d2.sqrt();
+        classify(surface, view, p, v, self.params.inside_test)
     }
 
     /// The contact information of point `i` at position `p` against `view`.
@@ -268,8 +360,7 @@ pub(crate) fn classify(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u
         if best.is_none_or(|(_, b)| cp.dist2 < b.dist2) {
             best = Some((t, cp));
         }
-        let n = view.triangle_normal(surface, t);
-        if (p - xv).dot(&n) >= 0.0 {
+        if test == InsideTest::BehindAllFaces && (p - xv).dot(&(b - a).cross(&(c - a))) >= 0.0 {
             behind_all = false;
         }
     }

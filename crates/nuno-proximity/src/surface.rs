@@ -2,12 +2,18 @@ use nuno_mesh::{Adjacency, Face, PolyMesh, Topology};
 
 use crate::{ProximityError, Vec3};
 
-/// The body as a collision surface: fixed topology, built once from the rest mesh.
+/// The body (or a region of it) as a collision surface: fixed topology, built once
+/// from the rest mesh.
 ///
 /// Quads are split into two triangles along the diagonal that is shorter at rest;
-/// every query works on those triangles.
+/// every query works on those triangles. All vertex indices are the *body's*, so a
+/// region ([`BodySurface::region`]) reads the same [`BodyView`] as the whole body.
 #[derive(Clone, Debug)]
 pub struct BodySurface {
+    n_body_vertices: usize,
+    /// Body vertices of this surface (all of them for the whole body).
+    vertices: Vec<u32>,
+    /// Per body vertex, its neighbours in this surface (empty outside it).
     neighbors: Adjacency,
     triangles: Vec<[u32; 3]>,
     vertex_triangles: Adjacency,
@@ -38,8 +44,11 @@ impl BodySurface {
             return Err(ProximityError::Surface(format!("body vertex {v} belongs to no face")));
         }
         debug_assert!(mesh.faces.iter().all(|f| matches!(f, Face::Tri(_) | Face::Quad(_))));
-        let landmarks = farthest_points(&mesh.positions, N_LANDMARKS);
+        let all: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
+        let landmarks = farthest_points(&mesh.positions, &all, N_LANDMARKS);
         Ok(BodySurface {
+            n_body_vertices: mesh.n_vertices(),
+            vertices: all,
             neighbors: topo.vertex_neighbors,
             triangles,
             vertex_triangles: Adjacency::from_lists(&vt),
@@ -47,14 +56,77 @@ impl BodySurface {
         })
     }
 
+    /// The part of this surface made of the triangles whose three corners are all in
+    /// `keep` (per body vertex), with `rest` the body's rest positions (for landmarks).
+    ///
+    /// A region is an open surface: the pseudo-normal side test stays right away from
+    /// its rim, which is why regions should cover a garment with margin.
+    pub fn region(&self, keep: &[bool], rest: &[Vec3]) -> Result<BodySurface, ProximityError> {
+        if keep.len() != self.n_body_vertices || rest.len() != self.n_body_vertices {
+            return Err(ProximityError::Surface(format!(
+                "region mask of {} and {} rest positions for {} body vertices",
+                keep.len(),
+                rest.len(),
+                self.n_body_vertices
+            )));
+        }
+        let triangles: Vec<[u32; 3]> =
+            self.triangles.iter().copied().filter(|t| t.iter().all(|&v| keep[v as usize])).collect();
+        if triangles.is_empty() {
+            return Err(ProximityError::Surface("the region holds no triangle".into()));
+        }
+        let mut vt = vec![Vec::new(); self.n_body_vertices];
+        let mut nb: Vec<Vec<u32>> = vec![Vec::new(); self.n_body_vertices];
+        for (t, tri) in triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                vt[a as usize].push(t as u32);
+                for (x, y) in [(a, b), (b, a)] {
+                    if !nb[x as usize].contains(&y) {
+                        nb[x as usize].push(y);
+                    }
+                }
+            }
+        }
+        let vertices: Vec<u32> = (0..self.n_body_vertices as u32).filter(|&v| !vt[v as usize].is_empty()).collect();
+        let landmarks = farthest_points(rest, &vertices, N_LANDMARKS);
+        Ok(BodySurface {
+            n_body_vertices: self.n_body_vertices,
+            vertices,
+            neighbors: Adjacency::from_lists(&nb),
+            triangles,
+            vertex_triangles: Adjacency::from_lists(&vt),
+            landmarks,
+        })
+    }
+
+    /// The body vertices this surface is made of.
+    pub fn vertices(&self) -> &[u32] {
+        &self.vertices
+    }
+
+    /// The longest edge of the surface at `positions` (m): a point within the one-ring
+    /// of a vertex is at most this far from it, so `vertex distance − longest edge` is a
+    /// lower bound on the distance to the surface.
+    pub fn longest_edge(&self, positions: &[Vec3]) -> f32 {
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| positions[v as usize]);
+                (a - b).norm_squared().max((b - c).norm_squared()).max((c - a).norm_squared())
+            })
+            .fold(0.0f32, f32::max)
+            .sqrt()
+    }
+
     /// Landmark vertices, spread evenly over the rest body.
     pub fn landmarks(&self) -> &[u32] {
         &self.landmarks
     }
 
-    /// Number of body vertices.
+    /// Number of vertices of the body this surface belongs to.
     pub fn n_vertices(&self) -> usize {
-        self.vertex_triangles.len()
+        self.n_body_vertices
     }
 
     /// The triangles (quads split).
@@ -144,19 +216,18 @@ impl<'a> BodyView<'a> {
     }
 }
 
-/// `k` vertices spread by farthest-point sampling (starting from vertex 0).
-fn farthest_points(positions: &[Vec3], k: usize) -> Vec<u32> {
-    let n = positions.len();
-    if n == 0 {
-        return Vec::new();
-    }
-    let mut chosen = vec![0u32];
-    let mut dist: Vec<f32> = positions.iter().map(|p| (p - positions[0]).norm_squared()).collect();
-    while chosen.len() < k.min(n) {
+/// `k` of `candidates` spread by farthest-point sampling (starting from the first).
+fn farthest_points(positions: &[Vec3], candidates: &[u32], k: usize) -> Vec<u32> {
+    let Some(&first) = candidates.first() else { return Vec::new() };
+    let pos = |v: u32| positions[v as usize];
+    let mut chosen = vec![first];
+    let mut dist: Vec<f32> = candidates.iter().map(|&v| (pos(v) - pos(first)).norm_squared()).collect();
+    while chosen.len() < k.min(candidates.len()) {
         let (far, _) = dist.iter().enumerate().fold((0, -1.0f32), |b, (i, &d)| if d > b.1 { (i, d) } else { b });
-        chosen.push(far as u32);
-        for (d, p) in dist.iter_mut().zip(positions) {
-            *d = d.min((p - positions[far]).norm_squared());
+        let fv = candidates[far];
+        chosen.push(fv);
+        for (d, &v) in dist.iter_mut().zip(candidates) {
+            *d = d.min((pos(v) - pos(fv)).norm_squared());
         }
     }
     chosen

@@ -93,7 +93,8 @@ fn anchors_ride_a_rigidly_moving_surface_exactly() {
     let placed = anchor.place(&surface, &BodyView::still(&moved));
     assert!((placed - (rot * p + shift)).norm() < 1e-5, "{placed:?}");
     // The policies.
-    let contact = FollowPolicy::default();
+    let contact = FollowPolicy::CONTACT;
+    assert_eq!(FollowPolicy::default(), FollowPolicy::None);
     assert_eq!(contact.weight(0.005), 1.0);
     assert_eq!(contact.weight(0.1), 0.0);
     assert!((contact.weight(0.025) - 0.5).abs() < 1e-6);
