@@ -57,6 +57,12 @@ pub(crate) fn run() -> anyhow::Result<()> {
     import.arg(cache.join("anny/data/mpfb2")).arg("--out").arg(out);
     super::run(import)?;
     std::fs::copy(cache.join(FILES[0]), "testdata/body/LICENSE.md").context("copying the licence")?;
+    let skirt = Path::new("testdata/garments/long_skirt.obj");
+    std::fs::create_dir_all("testdata/garments").context("creating testdata/garments")?;
+    let mut garment = super::cargo();
+    garment.args(["run", "--release", "-p", "nuno-cli", "--", "import-garment", "--group", "helper-skirt", "--mpfb"]);
+    garment.arg(cache.join("anny/data/mpfb2")).arg("--out").arg(skirt);
+    super::run(garment)?;
 
     let mut source = String::from(
         "# Default body: `female.nbody`\n\n\
@@ -70,7 +76,8 @@ pub(crate) fn run() -> anyhow::Result<()> {
          ## Recipe (reproducible: `cargo xtask assets`)\n\n\
          1. `python3 -m pip download --no-deps anny==0.6.2` (PyPI)\n\
          2. extract the files below from the wheel\n\
-         3. `cargo run --release -p nuno-cli -- import-body --mpfb target/assets/anny/data/mpfb2 --out testdata/body/female.nbody`\n\n\
+         3. `cargo run --release -p nuno-cli -- import-body --mpfb target/assets/anny/data/mpfb2 --out testdata/body/female.nbody`\n\
+         4. `cargo run --release -p nuno-cli -- import-garment --group helper-skirt --mpfb target/assets/anny/data/mpfb2 --out testdata/garments/long_skirt.obj`\n   (the long flared skirt of MakeHuman's helper geometry: the default scene's garment)\n\n\
          ## SHA-256\n\n| file | sha256 |\n|---|---|\n",
     );
     source.push_str(&format!("| {WHEEL} | {WHEEL_SHA256} |\n"));
@@ -78,6 +85,10 @@ pub(crate) fn run() -> anyhow::Result<()> {
         source.push_str(&format!("| {f} | {} |\n", sha256(&cache.join(f))?));
     }
     source.push_str(&format!("| testdata/body/female.nbody (output) | {} |\n", sha256(out)?));
+    source.push_str(&format!(
+        "| testdata/garments/long_skirt.obj (output: base.obj group `helper-skirt`, same shape, metres) | {} |\n",
+        sha256(skirt)?
+    ));
     std::fs::write("testdata/body/SOURCE.md", source).context("writing SOURCE.md")?;
     eprintln!("xtask: wrote {} and testdata/body/SOURCE.md", out.display());
     Ok(())

@@ -1,6 +1,8 @@
 //! `nuno`: the command-line front of the cloth pipeline.
 
 mod play;
+mod render;
+mod simulate;
 
 use std::path::PathBuf;
 
@@ -24,14 +26,36 @@ enum Command {
         #[arg(long, default_value = "out/demo")]
         out: PathBuf,
         /// Frames at 60 fps.
-        #[arg(long, default_value_t = 180)]
+        #[arg(long, default_value_t = 300)]
         frames: u32,
-        /// Coarse particles (about).
+        /// `tryon` (the default body in a long skirt, swaying) or `sphere` (a sheet
+        /// dropped onto a sphere).
+        #[arg(long, default_value = "tryon")]
+        scene: String,
+        /// Coarse particles of the sphere scene's sheet (about).
         #[arg(long, default_value_t = 289)]
         particles: u32,
     },
+    /// Simulate garments on a body driven by a BVH clip; OBJ frames of body and coarse
+    /// garments, and per-stage times.
+    Simulate(simulate::SimulateArgs),
+    /// Render OBJ meshes to a PNG (orthographic, shaded), to look at frames.
+    Render(render::RenderArgs),
     /// Play a BVH clip on a body and write OBJ frames of the posed body.
     Play(play::PlayArgs),
+    /// Extract a helper garment (e.g. `helper-skirt`) from an MPFB folder, shaped like the
+    /// young female body, as an OBJ in metres.
+    ImportGarment {
+        /// MPFB folder.
+        #[arg(long)]
+        mpfb: PathBuf,
+        /// Face group of base.obj.
+        #[arg(long, default_value = "helper-skirt")]
+        group: String,
+        /// Output OBJ (metres).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Build a body from MakeHuman/MPFB files and write it as a compact `.nbody`.
     ImportBody {
         /// MPFB folder (the shared data's `hm08-mpfb2/` or the anny wheel's `anny/data/mpfb2/`).
@@ -60,15 +84,36 @@ fn main() -> anyhow::Result<()> {
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
     match Cli::parse().command {
-        Command::Demo { out, frames, particles } => {
-            let demo = nuno::demo::SphereDemo { particles, frames, out_dir: Some(out.clone()), ..Default::default() };
-            let bar = progress(u64::from(frames), "sphere drape");
-            let run = demo.run(|_| bar.inc(1)).context("demo failed")?;
-            bar.finish_and_clear();
-            println!("{}", run.table);
-            println!("wrote {} files to {}", run.files.len(), out.display());
-        }
+        Command::Demo { out, frames, scene, particles } => match scene.as_str() {
+            "sphere" => {
+                let demo =
+                    nuno::demo::SphereDemo { particles, frames, out_dir: Some(out.clone()), ..Default::default() };
+                let bar = progress(u64::from(frames), "sphere drape");
+                let run = demo.run(|_| bar.inc(1)).context("demo failed")?;
+                bar.finish_and_clear();
+                println!("{}", run.table);
+                println!("wrote {} files to {}", run.files.len(), out.display());
+            }
+            "tryon" => {
+                let demo = nuno::demo::TryOnDemo { frames, out_dir: Some(out.clone()), ..Default::default() };
+                let bar = progress(u64::from(frames), "try-on");
+                let (table, files) = demo.run(|_| bar.inc(1)).context("demo failed")?;
+                bar.finish_and_clear();
+                println!("default body in the long skirt, swaying (keyframed), {frames} frames at 60 fps");
+                println!("{table}");
+                println!("wrote {} files to {}", files.len(), out.display());
+            }
+            s => anyhow::bail!("--scene {s:?}: use tryon or sphere"),
+        },
+        Command::Simulate(args) => simulate::run(&args)?,
+        Command::Render(args) => render::run(&args)?,
         Command::Play(args) => play::run(&args)?,
+        Command::ImportGarment { mpfb, group, out } => {
+            let mesh = nuno::body::mpfb::load_group(&nuno::body::mpfb::MpfbSource::female_cmu(&mpfb), &group)
+                .with_context(|| format!("extracting {group} from {}", mpfb.display()))?;
+            nuno::mesh::obj::write_obj_file(&out, &mesh, Default::default())?;
+            println!("wrote {} ({} vertices, {} faces)", out.display(), mesh.n_vertices(), mesh.n_faces());
+        }
         Command::ImportBody { mpfb, out } => {
             let mut body = nuno::body::mpfb::load_mpfb(&nuno::body::mpfb::MpfbSource::female_cmu(&mpfb))
                 .with_context(|| format!("building a body from {}", mpfb.display()))?;

@@ -35,3 +35,16 @@ pub fn load_body(spec: &str) -> Result<Body, BodyError> {
         }),
     }
 }
+
+const LONG_SKIRT_OBJ: &str = include_str!("../../../testdata/garments/long_skirt.obj");
+
+/// The default garment: MakeHuman's long flared helper skirt, fitted to the default
+/// body (720 vertices, 684 quads, metres; CC0, `testdata/garments/SOURCE.md`).
+pub fn default_garment() -> Result<nuno_mesh::PolyMesh, nuno_mesh::MeshError> {
+    let (mesh, _) = nuno_mesh::obj::parse_obj(
+        LONG_SKIRT_OBJ,
+        "testdata/garments/long_skirt.obj (embedded)".as_ref(),
+        nuno_mesh::obj::ObjReadOptions::default(),
+    )?;
+    Ok(mesh)
+}

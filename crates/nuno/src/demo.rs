@@ -118,6 +118,85 @@ impl SphereDemo {
     }
 }
 
+/// The default scene: the embedded body in the embedded long skirt, swaying to the
+/// embedded keyframed motion. Runs on a fresh clone with no data files.
+#[derive(Clone, Debug)]
+pub struct TryOnDemo {
+    /// Frames at 60 fps. Default 300 (5 s: the 1 s blend-in and one sway loop).
+    pub frames: u32,
+    /// Where OBJ frames go (`body_*.obj`, `coarse_*.obj`); `None` writes nothing.
+    pub out_dir: Option<PathBuf>,
+    /// Scene settings.
+    pub params: crate::SceneParams,
+}
+
+impl Default for TryOnDemo {
+    fn default() -> Self {
+        TryOnDemo { frames: 300, out_dir: None, params: crate::SceneParams::default() }
+    }
+}
+
+/// Errors of the try-on demo.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TryOnError {
+    /// Building or stepping the scene.
+    #[error(transparent)]
+    Scene(#[from] crate::SceneError),
+    /// The embedded assets.
+    #[error(transparent)]
+    Body(#[from] nuno_body::BodyError),
+    /// Writing frames.
+    #[error(transparent)]
+    Mesh(#[from] nuno_mesh::MeshError),
+}
+
+impl TryOnDemo {
+    /// Builds the scene.
+    pub fn scene(&self) -> Result<crate::Scene, TryOnError> {
+        let body = crate::assets::default_body()?;
+        let motion = crate::motion::sway(&body)?;
+        let skirt = crate::assets::default_garment()?;
+        let params = crate::SceneParams { playback: nuno_body::motion::Playback::Loop, ..self.params };
+        Ok(crate::Scene::new(
+            body,
+            crate::MotionSource::Direct(motion),
+            vec![crate::GarmentSpec::new("long skirt", skirt)],
+            params,
+        )?)
+    }
+
+    /// Runs the demo; `on_frame(k)` is called after each frame.
+    pub fn run(&self, mut on_frame: impl FnMut(u32)) -> Result<(StageTable, Vec<PathBuf>), TryOnError> {
+        let mut scene = self.scene()?;
+        let mut table = StageTable::default();
+        let mut files = Vec::new();
+        let mut body_mesh = scene.body().skin.rest.clone();
+        for k in 0..self.frames {
+            let mut stats = scene.step(1.0 / 60.0)?;
+            if let Some(dir) = &self.out_dir {
+                timed(&mut stats, Stage::Export, || -> Result<(), nuno_mesh::MeshError> {
+                    body_mesh.positions.copy_from_slice(scene.body_positions());
+                    let p = frame_path(dir, "body", k);
+                    write_obj_file(&p, &body_mesh, ObjWriteOptions::default())?;
+                    files.push(p);
+                    for (gi, g) in scene.garments().iter().enumerate() {
+                        let mut coarse = g.cage.mesh.clone();
+                        coarse.positions.copy_from_slice(g.positions());
+                        let p = frame_path(dir, &format!("coarse{gi}"), k);
+                        write_obj_file(&p, &coarse, ObjWriteOptions::default())?;
+                        files.push(p);
+                    }
+                    Ok(())
+                })?;
+            }
+            table.push(&stats);
+            on_frame(k);
+        }
+        Ok((table, files))
+    }
+}
+
 /// `dir/<stem>_00042.obj`.
 pub fn frame_path(dir: &Path, stem: &str, frame: u32) -> PathBuf {
     dir.join(format!("{stem}_{frame:05}.obj"))

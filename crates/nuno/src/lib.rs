@@ -16,10 +16,16 @@
 
 pub mod assets;
 pub mod demo;
+pub mod motion;
+pub mod scene;
 mod stats;
 
+pub use scene::{
+    Attachment, CageChoice, CollisionRegion, Garment, GarmentSpec, MotionSource, Scene, SceneError, SceneParams,
+};
 pub use stats::{FrameStats, Stage, StageTable, timed};
 
 pub use nuno_body as body;
 pub use nuno_coarse as coarse;
 pub use nuno_mesh as mesh;
+pub use nuno_proximity as proximity;

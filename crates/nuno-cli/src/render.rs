@@ -1,0 +1,113 @@
+//! `nuno render`: OBJ meshes to a PNG with a small CPU rasteriser (orthographic,
+//! z-buffered, Lambert-shaded), to look at results without a 3D viewer.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use nuno::mesh::Vec3;
+use nuno::mesh::obj::{ObjReadOptions, read_obj};
+
+#[derive(clap::Args)]
+pub(crate) struct RenderArgs {
+    /// OBJ files (metres), drawn in turn with different colours.
+    #[arg(required = true)]
+    meshes: Vec<PathBuf>,
+    /// Output PNG.
+    #[arg(long, default_value = "out/render.png")]
+    out: PathBuf,
+    /// View: front, back, left, right, top, or an azimuth in degrees.
+    #[arg(long, default_value = "front")]
+    view: String,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 720)]
+    height: u32,
+}
+
+const COLOURS: [[f32; 3]; 5] =
+    [[0.85, 0.72, 0.62], [0.25, 0.45, 0.85], [0.85, 0.3, 0.3], [0.3, 0.7, 0.35], [0.8, 0.7, 0.2]];
+
+pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    let azimuth: f32 = match args.view.as_str() {
+        "front" => 0.0,
+        "back" => 180.0,
+        "left" => 90.0,
+        "right" => -90.0,
+        "top" => f32::NAN,
+        d => d.parse().with_context(|| format!("--view {d:?}"))?,
+    };
+    let (c, s) = (azimuth.to_radians().cos(), azimuth.to_radians().sin());
+    // Camera looks along −Z (front) rotated about Y; "top" looks down −Y.
+    let project = |p: Vec3| -> Vec3 {
+        if azimuth.is_nan() { Vec3::new(p.x, -p.z, p.y) } else { Vec3::new(c * p.x - s * p.z, p.y, s * p.x + c * p.z) }
+    };
+    let mut meshes = Vec::new();
+    for m in &args.meshes {
+        meshes.push(read_obj(m, ObjReadOptions::default()).with_context(|| format!("reading {}", m.display()))?.0);
+    }
+    let (mut lo, mut hi) = (Vec3::repeat(f32::MAX), Vec3::repeat(f32::MIN));
+    for m in &meshes {
+        for p in &m.positions {
+            let q = project(*p);
+            lo = lo.inf(&q);
+            hi = hi.sup(&q);
+        }
+    }
+    let span = (hi - lo).xy().max().max(1e-6) * 1.05;
+    let h = args.height.max(16);
+    let w = ((hi.x - lo.x) / (hi.y - lo.y).max(1e-6) * h as f32).clamp(16.0, 4.0 * h as f32) as u32;
+    let scale = h as f32 / span;
+    let centre = (lo + hi) * 0.5;
+    let to_px =
+        |q: Vec3| Vec3::new((q.x - centre.x) * scale + w as f32 / 2.0, (centre.y - q.y) * scale + h as f32 / 2.0, q.z);
+    let mut depth = vec![f32::MIN; (w * h) as usize];
+    let mut img = image::RgbImage::from_pixel(w, h, image::Rgb([245, 245, 245]));
+    let light = Vec3::new(0.3, 0.5, 1.0).normalize();
+    for (mi, m) in meshes.iter().enumerate() {
+        let (tris, _) = m.triangulated();
+        let col = COLOURS[mi % COLOURS.len()];
+        for t in tris {
+            let q = t.map(|v| project(m.positions[v as usize]));
+            let n = (q[1] - q[0]).cross(&(q[2] - q[0]));
+            let Some(n) = n.try_normalize(1e-12) else { continue };
+            // Two-sided: cloth has no inside.
+            let shade = 0.25 + 0.75 * n.dot(&light).abs();
+            let px = q.map(to_px);
+            let (x0, x1) = (
+                px.iter().map(|p| p.x).fold(f32::MAX, f32::min).floor().max(0.0) as i64,
+                px.iter().map(|p| p.x).fold(f32::MIN, f32::max).ceil().min(w as f32 - 1.0) as i64,
+            );
+            let (y0, y1) = (
+                px.iter().map(|p| p.y).fold(f32::MAX, f32::min).floor().max(0.0) as i64,
+                px.iter().map(|p| p.y).fold(f32::MIN, f32::max).ceil().min(h as f32 - 1.0) as i64,
+            );
+            let area = (px[1].x - px[0].x) * (px[2].y - px[0].y) - (px[2].x - px[0].x) * (px[1].y - px[0].y);
+            if area.abs() < 1e-9 {
+                continue;
+            }
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let (fx, fy) = (x as f32 + 0.5, y as f32 + 0.5);
+                    let w0 = ((px[1].x - fx) * (px[2].y - fy) - (px[2].x - fx) * (px[1].y - fy)) / area;
+                    let w1 = ((px[2].x - fx) * (px[0].y - fy) - (px[0].x - fx) * (px[2].y - fy)) / area;
+                    let w2 = 1.0 - w0 - w1;
+                    if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+                        continue;
+                    }
+                    let z = w0 * px[0].z + w1 * px[1].z + w2 * px[2].z;
+                    let k = (y as u32 * w + x as u32) as usize;
+                    if z > depth[k] {
+                        depth[k] = z;
+                        let c = col.map(|v| (255.0 * (v * shade).clamp(0.0, 1.0)) as u8);
+                        img.put_pixel(x as u32, y as u32, image::Rgb(c));
+                    }
+                }
+            }
+        }
+    }
+    if let Some(dir) = args.out.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    img.save(&args.out).with_context(|| format!("writing {}", args.out.display()))?;
+    println!("wrote {} ({w}×{h})", args.out.display());
+    Ok(())
+}

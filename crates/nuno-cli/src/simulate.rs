@@ -1,0 +1,115 @@
+//! `nuno simulate`: garments on a body driven by a clip; OBJ frames and per-stage times.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use nuno::body::bvh::Bvh;
+use nuno::mesh::obj::{ObjReadOptions, ObjWriteOptions, read_obj, write_obj_file};
+use nuno::mesh::{LengthUnit, PolyMesh};
+use nuno::proximity::FollowPolicy;
+use nuno::{GarmentSpec, MotionSource, Scene, SceneParams, StageTable};
+
+#[derive(clap::Args)]
+pub(crate) struct SimulateArgs {
+    /// Body: `default`, a .glb/.gltf/.nbody file, or an MPFB folder.
+    #[arg(long, default_value = "default")]
+    body: String,
+    /// Garment OBJ files, fitted to the body's rest pose (repeat for several).
+    #[arg(long = "garment", required = true)]
+    garments: Vec<PathBuf>,
+    /// Unit of the garment files: m, dm, cm, mm, or auto (from the coordinates: under
+    /// 2.5 → m, under 25 → dm (MakeHuman), under 250 → cm, else mm).
+    #[arg(long, default_value = "auto")]
+    units: String,
+    /// BVH clip.
+    #[arg(long)]
+    clip: PathBuf,
+    /// Seconds to simulate after the 1 s blend-in (default: the whole clip).
+    #[arg(long)]
+    seconds: Option<f64>,
+    /// Output folder for OBJ frames.
+    #[arg(long, default_value = "out/simulate")]
+    out: PathBuf,
+    /// Write every Nth frame (0: none).
+    #[arg(long, default_value_t = 1)]
+    every: u32,
+    /// Carry particles with the body (M6): none, contact or all.
+    #[arg(long, default_value = "none")]
+    follow: String,
+}
+
+fn load_garment(path: &Path, units: &str) -> anyhow::Result<PolyMesh> {
+    let unit = match units {
+        "auto" => {
+            let (probe, _) = read_obj(path, ObjReadOptions::default())?;
+            let m = probe.positions.iter().flat_map(|p| p.iter().map(|c| c.abs())).fold(0.0f32, f32::max);
+            if m < 2.5 {
+                LengthUnit::Metre
+            } else if m < 25.0 {
+                LengthUnit::Decimetre
+            } else if m < 250.0 {
+                LengthUnit::Centimetre
+            } else {
+                LengthUnit::Millimetre
+            }
+        }
+        u => LengthUnit::parse(u).with_context(|| format!("--units {u:?}: use m, dm, cm, mm or auto"))?,
+    };
+    Ok(read_obj(path, ObjReadOptions { unit })?.0)
+}
+
+pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
+    let body = nuno::assets::load_body(&args.body).with_context(|| format!("loading body {}", args.body))?;
+    let clip = Bvh::read(&args.clip)?.to_clip(Default::default())?;
+    let follow = match args.follow.as_str() {
+        "none" => FollowPolicy::None,
+        "contact" => FollowPolicy::CONTACT,
+        "all" => FollowPolicy::All,
+        f => bail!("--follow {f:?}: use none, contact or all"),
+    };
+    let mut specs = Vec::new();
+    for g in &args.garments {
+        let name = g.file_stem().map_or_else(|| g.display().to_string(), |s| s.to_string_lossy().into_owned());
+        specs.push(GarmentSpec::new(
+            name,
+            load_garment(g, &args.units).with_context(|| format!("loading {}", g.display()))?,
+        ));
+    }
+    let params = SceneParams { follow, ..Default::default() };
+    let seconds = args.seconds.unwrap_or(clip.duration_s()) + f64::from(params.blend_in_s);
+    let mut scene = Scene::new(body, MotionSource::Retargeted(clip, Default::default()), specs, params)?;
+    for g in scene.garments() {
+        eprintln!(
+            "{}: {} garment vertices → {} particles ({} attached); collides with {} joints",
+            g.name,
+            g.detail.n_vertices(),
+            g.positions().len(),
+            g.attached.len(),
+            g.collision_joints.len()
+        );
+    }
+    let frames = (seconds * 60.0).round() as u64;
+    let bar = crate::progress(frames, "simulate");
+    let mut table = StageTable::default();
+    let mut body_mesh = scene.body().skin.rest.clone();
+    for k in 0..frames {
+        let mut stats = scene.step(1.0 / 60.0)?;
+        if args.every > 0 && k % u64::from(args.every) == 0 {
+            let start = std::time::Instant::now();
+            body_mesh.positions.copy_from_slice(scene.body_positions());
+            write_obj_file(&args.out.join(format!("body_{k:05}.obj")), &body_mesh, ObjWriteOptions::default())?;
+            for (gi, g) in scene.garments().iter().enumerate() {
+                let mut coarse = g.cage.mesh.clone();
+                coarse.positions.copy_from_slice(g.positions());
+                write_obj_file(&args.out.join(format!("coarse{gi}_{k:05}.obj")), &coarse, ObjWriteOptions::default())?;
+            }
+            stats.add(nuno::Stage::Export, start.elapsed().as_secs_f64());
+        }
+        table.push(&stats);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    println!("{table}");
+    println!("wrote frames to {}", args.out.display());
+    Ok(())
+}

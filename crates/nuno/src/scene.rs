@@ -1,0 +1,714 @@
+//! The try-on pipeline: a body driven by motion, garments simulated on it.
+
+use nalgebra::UnitQuaternion;
+use nuno_body::motion::{Clip, Playback};
+use nuno_body::retarget::{RetargetOptions, Retargeter};
+use nuno_body::{Body, BodyError, BodyPoser, Pose};
+use nuno_coarse::{Cloth, ClothModel, CoarseError, Contact, Material, SimParams, State, StepHook};
+use nuno_mesh::cage::{Cage, CageParams, build_cage};
+use nuno_mesh::{MeshError, PolyMesh, Topology, Vec3};
+use nuno_proximity::{Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, NearestCache, Oracle, ProximityError};
+
+use crate::{FrameStats, Stage, timed};
+
+/// Errors of building or stepping a scene.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SceneError {
+    /// The body or its motion.
+    #[error(transparent)]
+    Body(#[from] BodyError),
+    /// A garment's dynamics.
+    #[error("garment {garment}: {source}")]
+    Coarse {
+        /// Which garment.
+        garment: String,
+        /// What went wrong.
+        #[source]
+        source: CoarseError,
+    },
+    /// A garment mesh.
+    #[error("garment {garment}: {source}")]
+    Mesh {
+        /// Which garment.
+        garment: String,
+        /// What went wrong.
+        #[source]
+        source: MeshError,
+    },
+    /// The body as a collision surface.
+    #[error(transparent)]
+    Proximity(#[from] ProximityError),
+    /// A parameter is out of range.
+    #[error("{0}")]
+    Parameter(String),
+}
+
+/// How a garment is coarsened for simulation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum CageChoice {
+    /// [`CageParams::for_area`]: the paper's density (600 vertices per m²).
+    #[default]
+    Auto,
+    /// This many vertices.
+    Vertices(usize),
+    /// Simulate the garment mesh itself, undecimated.
+    Original,
+}
+
+/// Which particles hang on the body (follow their body point exactly).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum Attachment {
+    /// The highest boundary loop of the cage if it lies on the body at rest (mean
+    /// distance under 2.5 cm): the waistband of a skirt or pants, a blouse's neck.
+    #[default]
+    Auto,
+    /// None: the garment rests on the body by collision and friction alone.
+    None,
+    /// These garment (not cage) vertices, or the cage vertices nearest to them.
+    Vertices(Vec<u32>),
+}
+
+/// Which parts of the body a garment collides with.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum CollisionRegion {
+    /// The joints nearest the garment at rest, with their parents and children: a
+    /// skirt collides with hips and legs but not with the hands that swing against
+    /// them. (When a retargeted hand sinks into a hip, a skirt particle between them
+    /// cannot be outside both; measured on 02_01, where hands brush the hips.)
+    #[default]
+    Auto,
+    /// The whole body.
+    WholeBody,
+    /// Body vertices whose strongest joint is one of these.
+    Joints(Vec<String>),
+}
+
+/// One garment to put on the body.
+#[derive(Clone, Debug)]
+pub struct GarmentSpec {
+    /// Display name.
+    pub name: String,
+    /// The garment at rest on the body's rest pose (metres).
+    pub mesh: PolyMesh,
+    /// Coarsening.
+    pub cage: CageChoice,
+    /// Cloth material.
+    pub material: Material,
+    /// Simulation settings.
+    pub sim: SimParams,
+    /// Which particles hang on the body.
+    pub attachment: Attachment,
+    /// Which body parts it collides with.
+    pub collision: CollisionRegion,
+}
+
+impl GarmentSpec {
+    /// A garment with default material, settings, coarsening and attachment.
+    pub fn new(name: impl Into<String>, mesh: PolyMesh) -> Self {
+        GarmentSpec {
+            name: name.into(),
+            mesh,
+            cage: CageChoice::Auto,
+            material: Material::default(),
+            sim: SimParams::default(),
+            attachment: Attachment::Auto,
+            collision: CollisionRegion::Auto,
+        }
+    }
+}
+
+/// What drives the body.
+#[derive(Clone, Debug)]
+pub enum MotionSource {
+    /// Stand still in the rest pose.
+    Rest,
+    /// A clip on the body's own skeleton (the embedded demo motion).
+    Direct(Clip),
+    /// A motion-capture clip, retargeted onto the body.
+    Retargeted(Clip, RetargetOptions),
+}
+
+/// Scene-wide settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneParams {
+    /// Particles are kept at least this far outside the body (m). Default 0.004: a few
+    /// millimetres of air, well under the 2 mm-deep acceptance bound once pushed out.
+    pub collision_margin_m: f32,
+    /// How particles are carried along with the body before each step (M6).
+    pub follow: FollowPolicy,
+    /// The nearest-vertex cache.
+    pub cache: CacheParams,
+    /// Seconds over which the body blends from its rest pose (where garments are
+    /// fitted) into the clip's first pose; the clip plays from then on. Default 1.0.
+    pub blend_in_s: f32,
+    /// Clip time where playback starts (s).
+    pub clip_start_s: f64,
+    /// Past the clip's end: hold the last frame (default; capture clips do not loop
+    /// seamlessly, and a jump back to the start is a teleport) or loop.
+    pub playback: Playback,
+}
+
+impl Default for SceneParams {
+    fn default() -> Self {
+        SceneParams {
+            collision_margin_m: 0.004,
+            follow: FollowPolicy::default(),
+            cache: CacheParams::default(),
+            blend_in_s: 1.0,
+            clip_start_s: 0.0,
+            playback: Playback::Clamp,
+        }
+    }
+}
+
+/// A simulated garment.
+#[derive(Debug)]
+pub struct Garment {
+    /// Display name.
+    pub name: String,
+    /// The coarse cage and its mapping to the garment.
+    pub cage: Cage,
+    /// The cage's topology.
+    pub cage_topology: Topology,
+    /// The detailed garment at rest.
+    pub detail: PolyMesh,
+    /// The simulated coarse cloth.
+    pub cloth: Cloth,
+    /// Attached particles and where on the body they hang.
+    pub attached: Vec<(u32, Anchor)>,
+    /// The body parts it collides with.
+    pub surface: BodySurface,
+    /// Joints of those parts.
+    pub collision_joints: Vec<String>,
+    oracle: Oracle,
+    cache: NearestCache,
+    anchors: Vec<Anchor>,
+    /// Distance bound per particle: no closer to the body than this (m).
+    distance_bound: Vec<f32>,
+    /// Longest edge of the collision region at rest, with 50% for skinning stretch (m).
+    longest_edge: f32,
+    scratch: Vec<Vec3>,
+}
+
+impl Garment {
+    /// Current coarse positions.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.cloth.state().x
+    }
+
+    /// The nearest-vertex cache.
+    pub fn cache(&self) -> &NearestCache {
+        &self.cache
+    }
+}
+
+/// Body, motion and garments, stepped frame by frame.
+pub struct Scene {
+    body: Body,
+    surface: BodySurface,
+    oracle: Oracle,
+    motion: MotionSource,
+    retargeter: Option<Retargeter>,
+    params: SceneParams,
+    poser: BodyPoser,
+    rest_pose: Pose,
+    clip_pose: Pose,
+    pose: Pose,
+    body_prev: Vec<Vec3>,
+    body_cur: Vec<Vec3>,
+    garments: Vec<Garment>,
+    time_s: f64,
+    epoch: u64,
+}
+
+impl std::fmt::Debug for Scene {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Scene")
+            .field("body", &self.body.name)
+            .field("garments", &self.garments.len())
+            .field("time_s", &self.time_s)
+            .finish()
+    }
+}
+
+impl Scene {
+    /// Builds a scene: coarse cages and models for every garment, the collision
+    /// surface, the retargeting, the attachments.
+    pub fn new(
+        body: Body,
+        motion: MotionSource,
+        garments: Vec<GarmentSpec>,
+        params: SceneParams,
+    ) -> Result<Scene, SceneError> {
+        if !(params.collision_margin_m.is_finite()
+            && params.collision_margin_m >= 0.0
+            && params.collision_margin_m < 0.05)
+        {
+            return Err(SceneError::Parameter(format!(
+                "collision_margin_m = {} must be in [0, 0.05)",
+                params.collision_margin_m
+            )));
+        }
+        if !(params.blend_in_s.is_finite() && params.blend_in_s >= 0.0) {
+            return Err(SceneError::Parameter(format!("blend_in_s = {} must be >= 0", params.blend_in_s)));
+        }
+        let surface = BodySurface::new(&body.skin.rest)?;
+        let rest_positions = body.skin.rest.positions.clone();
+        let mut oracle = Oracle::new(&surface, &rest_positions)?;
+        let retargeter = match &motion {
+            MotionSource::Retargeted(clip, opts) => Some(Retargeter::new(&body, clip, *opts)?),
+            MotionSource::Direct(clip) if clip.skeleton().len() != body.skeleton.len() => {
+                return Err(SceneError::Parameter(format!(
+                    "clip {} has {} joints; the body has {}",
+                    clip.name(),
+                    clip.skeleton().len(),
+                    body.skeleton.len()
+                )));
+            }
+            _ => None,
+        };
+        let view = BodyView::still(&rest_positions);
+        let mut built = Vec::new();
+        for spec in garments {
+            built.push(build_garment(spec, &body, &surface, &view, &mut oracle, &params)?);
+        }
+        let rest_pose = body.skeleton.rest_pose();
+        Ok(Scene {
+            surface,
+            oracle,
+            motion,
+            retargeter,
+            params,
+            poser: BodyPoser::default(),
+            clip_pose: rest_pose.clone(),
+            pose: rest_pose.clone(),
+            rest_pose,
+            body_prev: rest_positions.clone(),
+            body_cur: rest_positions,
+            body,
+            garments: built,
+            time_s: 0.0,
+            epoch: 0,
+        })
+    }
+
+    /// The body.
+    pub fn body(&self) -> &Body {
+        &self.body
+    }
+
+    /// The body's posed vertex positions this frame.
+    pub fn body_positions(&self) -> &[Vec3] {
+        &self.body_cur
+    }
+
+    /// The body's posed vertex normals this frame.
+    pub fn body_normals(&self) -> &[Vec3] {
+        self.poser.normals()
+    }
+
+    /// The body as a collision surface.
+    pub fn surface(&self) -> &BodySurface {
+        &self.surface
+    }
+
+    /// The exact point-query oracle, fitted to this frame's body (refits if needed).
+    pub fn oracle(&mut self) -> &Oracle {
+        self.oracle.ensure(self.epoch, &self.body_cur);
+        &self.oracle
+    }
+
+    /// The garments.
+    pub fn garments(&self) -> &[Garment] {
+        &self.garments
+    }
+
+    /// Scene time (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// The exact oracle of garment `g`'s collision region, fitted to this frame's body.
+    ///
+    /// # Panics
+    /// If `g` is not a garment index.
+    pub fn region_oracle(&mut self, g: usize) -> &nuno_proximity::Oracle {
+        let epoch = self.epoch;
+        let gr = &mut self.garments[g];
+        gr.oracle.ensure(epoch, &self.body_cur);
+        &gr.oracle
+    }
+
+    /// How deep each coarse particle of garment `g` is inside the body parts it
+    /// collides with (m; 0 outside), by the exact oracle of its collision region.
+    pub fn penetration(&mut self, g: usize) -> Vec<f32> {
+        let epoch = self.epoch;
+        let Some(gr) = self.garments.get_mut(g) else { return Vec::new() };
+        gr.oracle.ensure(epoch, &self.body_cur);
+        gr.cloth
+            .state()
+            .x
+            .iter()
+            .map(|&p| {
+                let a = gr.oracle.query(p);
+                if a.inside { a.distance } else { 0.0 }
+            })
+            .collect()
+    }
+
+    /// Advances the scene by one frame of `dt_s` seconds.
+    pub fn step(&mut self, dt_s: f32) -> Result<FrameStats, SceneError> {
+        if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= 0.1) {
+            return Err(SceneError::Parameter(format!("frame step {dt_s} s must be in (0, 0.1]")));
+        }
+        let mut stats = FrameStats::default();
+        self.time_s += f64::from(dt_s);
+        self.epoch += 1;
+        timed(&mut stats, Stage::Body, || self.pose_body());
+        let params = self.params;
+        let (body_prev, body_cur) = (&self.body_prev, &self.body_cur);
+        let view = BodyView { current: body_cur, previous: body_prev, blend: 1.0 };
+        // The largest distance a body vertex moves this frame bounds how fast the body
+        // can approach a particle inside it.
+        let body_travel =
+            body_prev.iter().zip(body_cur.iter()).map(|(a, b)| (b - a).norm_squared()).fold(0.0f32, f32::max).sqrt();
+        for g in &mut self.garments {
+            let reseeds_before = g.cache.stats().reseeds;
+            let surface = &g.surface;
+            let start_view = BodyView { blend: 0.0, ..view };
+            timed(&mut stats, Stage::Proximity, || {
+                let x = &g.cloth.state().x;
+                g.cache.update(surface, &start_view, x, &mut g.oracle, self.epoch);
+                g.cache.refresh(surface, &start_view, x);
+                // Far particles get a cheap lower bound; near ones are classified.
+                for (i, b) in g.distance_bound.iter_mut().enumerate() {
+                    let rough = g.cache.vertex_distance(i) - g.longest_edge;
+                    *b =
+                        if rough > 0.02 { rough } else { g.cache.query(surface, &start_view, i, x[i]).signed_distance };
+                }
+            });
+            let follow_weight: Vec<f32> = g.anchors.iter().map(|a| params.follow.weight(a.distance())).collect();
+            let kinematic: Vec<bool> =
+                (0..g.cloth.model().n_particles()).map(|i| g.cloth.model().is_kinematic(i)).collect();
+            let mut hook = BodyHook {
+                before: &mut g.scratch,
+                surface,
+                view: start_view,
+                anchors: &g.anchors,
+                follow_weight: &follow_weight,
+                frame_start_s: g.cloth.time_s(),
+                body_travel,
+                follow_s: 0.0,
+                cache: &mut g.cache,
+                attached: &g.attached,
+                kinematic: &kinematic,
+                bound: &mut g.distance_bound,
+                margin: params.collision_margin_m,
+                dt_frame: dt_s,
+                collide_s: 0.0,
+                contacts: 0,
+                body_step: 0.0,
+            };
+            let start = std::time::Instant::now();
+            let report = g
+                .cloth
+                .step(dt_s, &mut hook)
+                .map_err(|source| SceneError::Coarse { garment: g.name.clone(), source })?;
+            let total = start.elapsed().as_secs_f64();
+            stats.add(Stage::Integrate, total - hook.collide_s - hook.follow_s);
+            stats.add(Stage::Collide, hook.collide_s);
+            stats.add(Stage::Follow, hook.follow_s);
+            stats.collisions += hook.contacts;
+            stats.substeps += report.substeps;
+            stats.recoveries += report.recoveries;
+            stats.max_strain = stats.max_strain.max(report.max_strain);
+            stats.reseeds += (g.cache.stats().reseeds - reseeds_before) as u32;
+            if params.follow != FollowPolicy::None {
+                timed(&mut stats, Stage::Record, || record(g, &view));
+            }
+        }
+        Ok(stats)
+    }
+
+    fn pose_body(&mut self) {
+        std::mem::swap(&mut self.body_prev, &mut self.body_cur);
+        // The body blends from rest into the clip's first frame, then the clip plays.
+        let t_clip = self.params.clip_start_s + (self.time_s - f64::from(self.params.blend_in_s)).max(0.0);
+        match (&self.motion, self.retargeter.as_mut()) {
+            (MotionSource::Retargeted(clip, _), Some(r)) => {
+                r.pose_at(clip, t_clip, self.params.playback, &mut self.clip_pose);
+            }
+            (MotionSource::Direct(clip), _) => clip.sample_into(t_clip, self.params.playback, &mut self.clip_pose),
+            _ => self.clip_pose.clone_from(&self.rest_pose),
+        }
+        let w = if self.params.blend_in_s > 0.0 {
+            (self.time_s as f32 / self.params.blend_in_s).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        // Smoothstep, so the blend starts and ends without a jolt.
+        let w = w * w * (3.0 - 2.0 * w);
+        self.pose.local_rotations.clear();
+        self.pose.local_translations.clear();
+        for j in 0..self.rest_pose.local_rotations.len() {
+            let (a, b) = (
+                self.rest_pose.local_rotations[j],
+                self.clip_pose.local_rotations.get(j).copied().unwrap_or(UnitQuaternion::identity()),
+            );
+            self.pose.local_rotations.push(a.try_slerp(&b, w, 1e-6).unwrap_or(b));
+            let ta = self.rest_pose.local_translations[j];
+            let tb = self.clip_pose.local_translations.get(j).copied().unwrap_or(ta);
+            self.pose.local_translations.push(ta.lerp(&tb, w));
+        }
+        self.poser.pose(&self.body, &self.pose);
+        self.body_cur.copy_from_slice(self.poser.positions());
+    }
+}
+
+fn build_garment(
+    spec: GarmentSpec,
+    body: &Body,
+    whole: &BodySurface,
+    view: &BodyView<'_>,
+    whole_oracle: &mut Oracle,
+    params: &SceneParams,
+) -> Result<Garment, SceneError> {
+    let name = spec.name.clone();
+    let mesh_err = |source| SceneError::Mesh { garment: name.clone(), source };
+    let coarse_err = |source| SceneError::Coarse { garment: name.clone(), source };
+    let mut detail = spec.mesh;
+    detail.validate().map_err(mesh_err)?;
+    detail.orient_consistently().map_err(mesh_err)?;
+    let area: f32 = (0..detail.n_faces()).map(|f| detail.face_area(f)).sum();
+    let cage = match spec.cage {
+        CageChoice::Auto => build_cage(&detail, &CageParams::for_area(area)).map_err(mesh_err)?,
+        CageChoice::Vertices(n) => {
+            build_cage(&detail, &CageParams { target_vertices: n, ..CageParams::for_area(area) }).map_err(mesh_err)?
+        }
+        CageChoice::Original => {
+            build_cage(&detail, &CageParams { target_vertices: detail.n_vertices(), ..CageParams::for_area(area) })
+                .map_err(mesh_err)?
+        }
+    };
+    let cage_topology = Topology::new(&cage.mesh).map_err(mesh_err)?;
+    let mut model = ClothModel::from_mesh(&cage.mesh, &cage_topology, &spec.material).map_err(coarse_err)?;
+    let x0 = cage.mesh.positions.clone();
+    let n = x0.len();
+
+    // The body parts this garment collides with.
+    let strongest = |v: usize| {
+        let (j, w) = (body.skin.joints[v], body.skin.weights[v]);
+        (0..4).max_by(|&a, &b| w[a].total_cmp(&w[b])).map_or(0, |k| j[k] as usize)
+    };
+    let names = body.skeleton.names();
+    let joints: Vec<usize> = match &spec.collision {
+        CollisionRegion::WholeBody => (0..body.skeleton.len()).collect(),
+        CollisionRegion::Joints(list) => {
+            let mut out = Vec::new();
+            for n in list {
+                out.push(body.skeleton.find(n).ok_or_else(|| {
+                    SceneError::Parameter(format!("garment {name}: collision joint {n:?} is not in the rig {names:?}"))
+                })?);
+            }
+            out
+        }
+        CollisionRegion::Auto => {
+            let mut probe = NearestCache::new(detail.n_vertices(), params.cache);
+            probe.update(whole, view, &detail.positions, whole_oracle, 0);
+            let mut set = vec![false; body.skeleton.len()];
+            for &v in probe.nearest() {
+                set[strongest(v as usize)] = true;
+            }
+            let core = set.clone();
+            for (j, &on) in core.iter().enumerate() {
+                if on {
+                    if let Some(p) = body.skeleton.parents()[j] {
+                        set[p] = true;
+                    }
+                    for c in body.skeleton.children(j) {
+                        set[c] = true;
+                    }
+                }
+            }
+            (0..set.len()).filter(|&j| set[j]).collect()
+        }
+    };
+    let keep: Vec<bool> = (0..body.skin.rest.n_vertices()).map(|v| joints.contains(&strongest(v))).collect();
+    let surface = whole.region(&keep, &body.skin.rest.positions)?;
+    let mut oracle = Oracle::new(&surface, view.current)?;
+    let collision_joints = joints.iter().map(|&j| names[j].clone()).collect();
+
+    // Anchors at rest (for following) and attachments.
+    let mut cache = NearestCache::new(n, params.cache);
+    cache.update(&surface, view, &x0, &mut oracle, 0);
+    let anchors: Vec<Anchor> = (0..n)
+        .map(|i| {
+            let c = cache.query(&surface, view, i, x0[i]);
+            Anchor::record(&surface, view, c.triangle, c.bary, x0[i])
+        })
+        .collect();
+    let attach: Vec<u32> = match &spec.attachment {
+        Attachment::None => Vec::new(),
+        Attachment::Vertices(vs) => {
+            let mut out: Vec<u32> = vs
+                .iter()
+                .map(|&v| {
+                    let p = detail.positions.get(v as usize).copied().unwrap_or_else(Vec3::zeros);
+                    (0..n as u32)
+                        .min_by(|&a, &b| (x0[a as usize] - p).norm().total_cmp(&(x0[b as usize] - p).norm()))
+                        .unwrap_or(0)
+                })
+                .collect();
+            out.sort_unstable();
+            out.dedup();
+            out
+        }
+        Attachment::Auto => {
+            let mean =
+                |l: &Vec<u32>, f: &dyn Fn(u32) -> f32| l.iter().map(|&v| f(v)).sum::<f32>() / l.len().max(1) as f32;
+            cage_topology
+                .boundary_loops
+                .iter()
+                .max_by(|a, b| mean(a, &|v| x0[v as usize].y).total_cmp(&mean(b, &|v| x0[v as usize].y)))
+                .filter(|l| mean(l, &|v| anchors[v as usize].distance()) < 0.025)
+                .cloned()
+                .unwrap_or_default()
+        }
+    };
+    for &v in &attach {
+        model.set_kinematic(v as usize, true).map_err(coarse_err)?;
+    }
+    // Attached particles are never collided, so they hang at least the margin outside
+    // their body point (a waistband modelled slightly inside the belly is lifted out).
+    let mut x0 = x0;
+    let attached: Vec<(u32, Anchor)> = attach
+        .iter()
+        .map(|&v| {
+            let mut a = anchors[v as usize];
+            a.offset[2] = a.offset[2].max(params.collision_margin_m);
+            x0[v as usize] = a.place(&surface, view);
+            (v, a)
+        })
+        .collect();
+    let cloth = Cloth::new(model, State::at_rest(x0), spec.sim).map_err(coarse_err)?;
+    let longest_edge = 1.5 * surface.longest_edge(view.current);
+    Ok(Garment {
+        name: spec.name,
+        cage,
+        cage_topology,
+        detail,
+        cloth,
+        attached,
+        surface,
+        collision_joints,
+        oracle,
+        cache,
+        anchors,
+        distance_bound: vec![0.0; n],
+        longest_edge,
+        scratch: Vec::with_capacity(n),
+    })
+}
+
+/// Records every particle's anchor on this frame's body, for the next frame.
+fn record(g: &mut Garment, view: &BodyView<'_>) {
+    let x = &g.cloth.state().x;
+    for (i, a) in g.anchors.iter_mut().enumerate() {
+        let c = g.cache.query(&g.surface, view, i, x[i]);
+        *a = Anchor::record(&g.surface, view, c.triangle, c.bary, x[i]);
+        g.distance_bound[i] = c.signed_distance;
+    }
+}
+
+/// Keeps particles out of the body inside the substeps (M4, M5) and holds attached
+/// particles on their body points.
+///
+/// The body moves through the frame: substep k sees it blended from last frame's pose
+/// to this frame's by the substep's end time, so a limb advances a substep's worth
+/// (~1–2 cm for a fast limb) at a time and pushes cloth ahead of it instead of arriving
+/// inside it. Particles are carried along by their anchors (M6) the same way. Each
+/// particle keeps a lower bound on its distance to the body, lowered by how far it and
+/// the body moved, and is queried only when the bound comes within a few millimetres:
+/// far cloth costs nothing.
+struct BodyHook<'a> {
+    before: &'a mut Vec<Vec3>,
+    surface: &'a BodySurface,
+    /// The body as this substep sees it (the blend moves through the frame).
+    view: BodyView<'a>,
+    anchors: &'a [Anchor],
+    follow_weight: &'a [f32],
+    frame_start_s: f64,
+    body_travel: f32,
+    follow_s: f64,
+    cache: &'a mut NearestCache,
+    attached: &'a [(u32, Anchor)],
+    kinematic: &'a [bool],
+    bound: &'a mut [f32],
+    margin: f32,
+    dt_frame: f32,
+    collide_s: f64,
+    contacts: u32,
+    body_step: f32,
+}
+
+impl StepHook for BodyHook<'_> {
+    fn before_substep(&mut self, t: f64, h: f32, state: &mut State) {
+        let start = std::time::Instant::now();
+        let s0 = self.view.blend;
+        let s1 = (((t + f64::from(h)) - self.frame_start_s) / f64::from(self.dt_frame)).clamp(0.0, 1.0) as f32;
+        let (v0, v1) = (BodyView { blend: s0, ..self.view }, BodyView { blend: s1, ..self.view });
+        // M6, spread over the frame: carry particles by their anchor's motion in this
+        // substep, weighted by the follow policy.
+        for (i, (a, &w)) in self.anchors.iter().zip(self.follow_weight).enumerate() {
+            if w > 0.0 {
+                state.x[i] += w * (a.place(self.surface, &v1) - a.place(self.surface, &v0));
+            }
+        }
+        self.view = v1;
+        self.before.clone_from(&state.x);
+        for (i, a) in self.attached {
+            state.x[*i as usize] = a.place(self.surface, &self.view);
+            state.v[*i as usize] = Vec3::zeros();
+        }
+        self.body_step = self.body_travel * (s1 - s0);
+        self.follow_s += start.elapsed().as_secs_f64();
+    }
+
+    fn after_substep(&mut self, _t: f64, state: &mut State, contacts: &mut Vec<Contact>) {
+        let start = std::time::Instant::now();
+        let check_within = 2.0 * self.margin + 0.002;
+        for i in 0..state.x.len() {
+            if self.kinematic[i] {
+                continue;
+            }
+            // The real travel (following, integration and strain limiting all move
+            // particles), plus how far the body can have come towards it.
+            self.bound[i] -= (state.x[i] - self.before[i]).norm() + self.body_step;
+            if self.bound[i] > check_within {
+                continue;
+            }
+            let c = self.cache.track(self.surface, &self.view, i, state.x[i]);
+            self.bound[i] = c.signed_distance;
+            if c.signed_distance < 1.5 * self.margin {
+                let surface_velocity = self.view.velocity(c.vertex, self.dt_frame);
+                if c.signed_distance < self.margin {
+                    let target = c.closest + self.margin * c.normal;
+                    contacts.push(nuno_coarse::obstacle::resolve_contact(
+                        i as u32,
+                        &mut state.x[i],
+                        &mut state.v[i],
+                        target,
+                        c.normal,
+                        surface_velocity,
+                    ));
+                    self.bound[i] = self.margin;
+                } else {
+                    contacts.push(Contact { particle: i as u32, normal: c.normal, surface_velocity });
+                }
+            }
+        }
+        self.contacts += contacts.len() as u32;
+        self.collide_s += start.elapsed().as_secs_f64();
+    }
+}
