@@ -314,6 +314,43 @@ impl ClothModel {
         e
     }
 
+    /// The in-plane *compression stress* per particle for a state, into `out` (N/m):
+    /// `σ = Σ c_s û û^T / A` over the structural and shear springs at the particle,
+    /// with `c_s` the spring's elastic force (N), positive when it is shorter than rest
+    /// (pushing) and negative when longer (pulling), `û` its unit direction and `A` the
+    /// particle's area. Stored as (xx, yy, zz, xy, xz, yz). Dividing by the area makes
+    /// it intensive: a hem particle with half the springs and half the area reads the
+    /// same stress as its inner neighbour under the same strain. Surface refinement reads
+    /// it to decide where the cloth is squeezed (method.md M9): `ℓ dᵀ σ d` is the push
+    /// along direction `d` through a cut of width `ℓ`.
+    pub fn compression_tensors(&self, x: &[Vec3], out: &mut Vec<[f32; 6]>) {
+        out.clear();
+        out.resize(self.n_particles(), [0.0; 6]);
+        for s in self.springs.iter().filter(|s| s.kind != SpringKind::Bend) {
+            let d = x[s.j as usize] - x[s.i as usize];
+            let len = d.norm();
+            if !(len > 0.0) {
+                continue;
+            }
+            let u = d / len;
+            let c = if len < s.rest_length_m {
+                s.k_compress * (s.rest_length_m - len)
+            } else {
+                -s.k_stretch * (len - s.rest_length_m)
+            };
+            let t = [c * u.x * u.x, c * u.y * u.y, c * u.z * u.z, c * u.x * u.y, c * u.x * u.z, c * u.y * u.z];
+            for p in [s.i, s.j] {
+                for (o, v) in out[p as usize].iter_mut().zip(t) {
+                    *o += v;
+                }
+            }
+        }
+        for (o, &a) in out.iter_mut().zip(self.particle_area()) {
+            let inv = if a > 0.0 { 1.0 / a } else { 0.0 };
+            o.iter_mut().for_each(|v| *v *= inv);
+        }
+    }
+
     /// Largest stretch `(l − L) / L` over structural springs, and the mean absolute
     /// strain, for a state.
     pub fn strain_stats(&self, x: &[Vec3]) -> (f32, f32) {

@@ -325,6 +325,22 @@ impl NearestCache {
     }
 }
 
+/// One point's contact found by a downhill walk from body vertex `start` (at most
+/// `max_steps` steps), without a cache: for many short-lived points such as the detail
+/// vertices of the refined surface, each seeded from a coarse particle's cached vertex.
+pub fn locate(
+    surface: &BodySurface,
+    view: &BodyView<'_>,
+    p: Vec3,
+    start: u32,
+    max_steps: u32,
+    test: InsideTest,
+) -> Contact {
+    let start = start.min(surface.n_vertices().saturating_sub(1) as u32);
+    let (v, _, _) = walk(surface, view, p, start, max_steps);
+    classify(surface, view, p, v, test)
+}
+
 /// Walks downhill over the vertex graph from `start`; returns (vertex, squared
 /// distance, steps).
 fn walk(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, start: u32, max_steps: u32) -> (u32, f32, u32) {

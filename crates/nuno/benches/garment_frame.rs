@@ -15,6 +15,7 @@ fn scene(with_skirt: bool, integrator: nuno::coarse::IntegratorKind) -> Scene {
     let mut spec = GarmentSpec::new("long skirt", skirt);
     spec.cage = CageChoice::Vertices(300);
     spec.sim.integrator = integrator;
+    spec.surface = None;
     let garments = if with_skirt { vec![spec] } else { Vec::new() };
     let params = SceneParams { playback: nuno::body::motion::Playback::Loop, ..Default::default() };
     let Ok(mut s) = Scene::new(body, MotionSource::Direct(motion), garments, params) else { panic!("scene") };

@@ -19,13 +19,17 @@ pub mod demo;
 pub mod motion;
 pub mod scene;
 mod stats;
+pub mod surface;
 
 pub use scene::{
     Attachment, CageChoice, CollisionRegion, Garment, GarmentSpec, MotionSource, Scene, SceneError, SceneParams,
 };
 pub use stats::{FrameStats, Stage, StageTable, timed};
+pub use surface::{BodyContext, GarmentSurface, SurfaceParams, SurfaceReport};
 
 pub use nuno_body as body;
 pub use nuno_coarse as coarse;
 pub use nuno_mesh as mesh;
 pub use nuno_proximity as proximity;
+pub use nuno_refine as refine;
+pub use nuno_wrinkle as wrinkle;

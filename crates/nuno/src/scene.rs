@@ -9,7 +9,7 @@ use nuno_mesh::cage::{Cage, CageParams, build_cage};
 use nuno_mesh::{MeshError, PolyMesh, Topology, Vec3};
 use nuno_proximity::{Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, NearestCache, Oracle, ProximityError};
 
-use crate::{FrameStats, Stage, timed};
+use crate::{BodyContext, FrameStats, GarmentSurface, Stage, SurfaceParams, SurfaceReport, timed};
 
 /// Errors of building or stepping a scene.
 #[derive(Debug, thiserror::Error)]
@@ -101,6 +101,9 @@ pub struct GarmentSpec {
     pub attachment: Attachment,
     /// Which body parts it collides with.
     pub collision: CollisionRegion,
+    /// The visible surface (PN triangles, detail collision, wrinkles; method.md section
+    /// 4). Default on; `None` simulates the coarse cloth only.
+    pub surface: Option<SurfaceParams>,
 }
 
 impl GarmentSpec {
@@ -114,6 +117,7 @@ impl GarmentSpec {
             sim: SimParams::default(),
             attachment: Attachment::Auto,
             collision: CollisionRegion::Auto,
+            surface: Some(SurfaceParams::default()),
         }
     }
 }
@@ -189,6 +193,9 @@ pub struct Garment {
     /// Longest edge of the collision region at rest, with 50% for skinning stretch (m).
     longest_edge: f32,
     scratch: Vec<Vec3>,
+    detail_surface: Option<GarmentSurface>,
+    /// What the surface stage did in the last frame.
+    pub surface_report: SurfaceReport,
 }
 
 impl Garment {
@@ -200,6 +207,12 @@ impl Garment {
     /// The nearest-vertex cache.
     pub fn cache(&self) -> &NearestCache {
         &self.cache
+    }
+
+    /// The visible detail surface (positions, normals, fixed index buffer), if the
+    /// garment has one.
+    pub fn detail_surface(&self) -> Option<&GarmentSurface> {
+        self.detail_surface.as_ref()
     }
 }
 
@@ -427,6 +440,15 @@ impl Scene {
             if params.follow != FollowPolicy::None {
                 timed(&mut stats, Stage::Record, || record(g, &view));
             }
+            if let Some(ds) = g.detail_surface.as_mut() {
+                let body = BodyContext {
+                    surface: &g.surface,
+                    view,
+                    nearest: g.cache.nearest(),
+                    inside_test: params.cache.inside_test,
+                };
+                g.surface_report = ds.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;
+            }
         }
         Ok(stats)
     }
@@ -593,6 +615,10 @@ fn build_garment(
         .collect();
     let cloth = Cloth::new(model, State::at_rest(x0), spec.sim).map_err(coarse_err)?;
     let longest_edge = 1.5 * surface.longest_edge(view.current);
+    let detail_surface = match spec.surface {
+        Some(sp) => Some(GarmentSurface::new(&cage.mesh, sp)?),
+        None => None,
+    };
     Ok(Garment {
         name: spec.name,
         cage,
@@ -608,6 +634,8 @@ fn build_garment(
         distance_bound: vec![0.0; n],
         longest_edge,
         scratch: Vec::with_capacity(n),
+        detail_surface,
+        surface_report: SurfaceReport::default(),
     })
 }
 

@@ -45,9 +45,11 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
     .expect("loads");
     let params = SceneParams::default();
     let frames = ((seconds + f64::from(params.blend_in_s)) * 60.0) as usize;
+    // The coarse acceptance; the surface stage has its own test (surface_real.rs).
+    let mut spec = GarmentSpec::new(garment, g);
+    spec.surface = None;
     let mut scene =
-        Scene::new(body, MotionSource::Retargeted(c, Default::default()), vec![GarmentSpec::new(garment, g)], params)
-            .expect("builds");
+        Scene::new(body, MotionSource::Retargeted(c, Default::default()), vec![spec], params).expect("builds");
     let mut o = Outcome {
         frames,
         worst_depth_mm: 0.0,

@@ -1,0 +1,270 @@
+//! Detail penetration avoidance (M8): the height each detail vertex needs along its
+//! control direction to be outside the body, found hierarchically.
+
+use nuno_mesh::Vec3;
+
+use crate::{PnSurface, RefineError, Tessellation};
+
+/// What the body says about one point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProbeAnswer {
+    /// Distance to the body surface, negative inside (m).
+    pub signed_distance: f32,
+    /// Outward unit normal of the body at the closest point.
+    pub normal: Vec3,
+}
+
+/// The body as refinement sees it: signed distances near the garment.
+///
+/// Implementations keep a per-query hint (a body vertex, say) so that successive frames
+/// start where the last answer was found; the pipeline implements it with the
+/// nearest-vertex cache of `nuno-proximity`.
+pub trait BodyProbe {
+    /// A starting hint for detail points on patches around coarse vertex `v`.
+    fn seed(&self, coarse_vertex: u32) -> u32;
+    /// The body near `p`, starting from `hint` (updated to where the answer was found)
+    /// and from `fresh`, this frame's seed of the patch: a hint carried over from last
+    /// frame can sit in the wrong basin (the other leg) after the body moved.
+    fn probe(&mut self, p: Vec3, hint: &mut u32, fresh: u32) -> ProbeAnswer;
+}
+
+/// Settings of [`Penetration`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PenetrationParams {
+    /// A raised vertex ends at least this far outside (m). Default 0.002: the detail
+    /// surface may sit closer than the coarse particles (kept 4 mm out by the scene)
+    /// but never inside.
+    pub margin_m: f32,
+    /// A coarse vertex closer to the body than this "touches" (m). Default 0.01: the
+    /// coarse collision margin plus what a PN patch bulges towards the body between
+    /// its corners on a garment-sized cage.
+    pub touch_m: f32,
+    /// Extra touch distance per unit cell size at a hierarchy level (a cell of stride
+    /// `s` on a triangle with longest edge `ℓ` adds `cell_slack · ℓ · s / n`).
+    /// Default 0.5: a surface between touching corners can reach the body within half
+    /// a cell.
+    pub cell_slack: f32,
+    /// Newton-like raises per penetrating vertex. Default 3 (one is exact on a flat
+    /// body; curvature needs a second).
+    pub iterations: u32,
+    /// Largest height a raise may give (m). Default 0.03. Heights move vertices along
+    /// the PN normal only (the method's limit): where that normal grazes the body (a
+    /// skirt panel crossing a thigh edge-on) clearing a few millimetres takes a
+    /// centimetre-high spike. Past this the vertex is left where the cap puts it and
+    /// counted in [`PenetrationStats::unresolved`].
+    pub max_raise_m: f32,
+}
+
+impl Default for PenetrationParams {
+    fn default() -> Self {
+        PenetrationParams { margin_m: 0.002, touch_m: 0.01, cell_slack: 0.5, iterations: 3, max_raise_m: 0.03 }
+    }
+}
+
+impl PenetrationParams {
+    /// Checks ranges.
+    pub fn validate(&self) -> Result<(), RefineError> {
+        let check = |name, v: f32, ok: bool, expected| {
+            if v.is_finite() && ok { Ok(()) } else { Err(RefineError::Parameter { name, value: v as f64, expected }) }
+        };
+        check("margin_m", self.margin_m, (0.0..0.05).contains(&self.margin_m), "0 <= margin < 0.05 m")?;
+        check("touch_m", self.touch_m, self.touch_m >= 0.0, "touch distance >= 0 m")?;
+        check("cell_slack", self.cell_slack, self.cell_slack >= 0.0, "slack >= 0")?;
+        check("iterations", self.iterations as f32, self.iterations >= 1, "at least one iteration")?;
+        check("max_raise_m", self.max_raise_m, self.max_raise_m > 0.0, "a height > 0 m")
+    }
+}
+
+/// What one [`Penetration::run`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PenetrationStats {
+    /// Coarse triangles with a touching corner.
+    pub triangles_touching: usize,
+    /// Coarse triangles in all.
+    pub triangles: usize,
+    /// Detail vertices whose body distance was probed.
+    pub vertices_tested: usize,
+    /// Detail vertices in all.
+    pub vertices: usize,
+    /// Detail vertices that needed raising.
+    pub vertices_raised: usize,
+    /// Largest height given (m).
+    pub max_floor_m: f32,
+    /// Raised vertices still inside (by more than a millimetre) at the height cap.
+    pub unresolved: usize,
+}
+
+/// Per-detail-vertex height floors that clear the body, with the state carried across
+/// frames (probe hints).
+#[derive(Clone, Debug)]
+pub struct Penetration {
+    floor: Vec<f32>,
+    hints: Vec<u32>,
+    tested: Vec<f32>,
+    touch: Vec<bool>,
+}
+
+impl Penetration {
+    /// State for `tess`.
+    pub fn new(tess: &Tessellation) -> Penetration {
+        let g = tess.local_ij().len();
+        Penetration {
+            floor: vec![0.0; tess.n_detail()],
+            hints: vec![u32::MAX; tess.n_detail()],
+            tested: vec![f32::NAN; tess.n_detail()],
+            touch: vec![false; g],
+        }
+    }
+
+    /// The height floor per detail vertex from the last run (m, ≥ 0).
+    pub fn floor(&self) -> &[f32] {
+        &self.floor
+    }
+
+    /// Computes the floors for this frame. `coarse_distance` is each coarse vertex's
+    /// distance to the body (m, negative inside; from the coarse stage's proximity).
+    /// Coarse vertices are probed only when that distance is under the margin: the
+    /// coarse stage keeps them out, but not always (skinning folds armpits and crotch).
+    pub fn run(
+        &mut self,
+        tess: &Tessellation,
+        surface: &PnSurface,
+        coarse_distance: &[f32],
+        probe: &mut dyn BodyProbe,
+        params: &PenetrationParams,
+    ) -> Result<PenetrationStats, RefineError> {
+        let _span = tracing::trace_span!("detail_penetration").entered();
+        if coarse_distance.len() != tess.n_coarse() {
+            return Err(RefineError::Length {
+                what: "coarse distances",
+                got: coarse_distance.len(),
+                expected: tess.n_coarse(),
+            });
+        }
+        if surface.positions.len() != tess.n_detail() {
+            return Err(RefineError::Length {
+                what: "PN surface",
+                got: surface.positions.len(),
+                expected: tess.n_detail(),
+            });
+        }
+        self.floor.fill(0.0);
+        self.tested.fill(f32::NAN);
+        let n = tess.segments();
+        let mut stats =
+            PenetrationStats { triangles: tess.triangles().len(), vertices: tess.n_detail(), ..Default::default() };
+        let strides = tess.strides();
+        for (t, tri) in tess.triangles().iter().enumerate() {
+            let corners = tri.map(|i| surface.positions[i as usize]);
+            let longest = (0..3).map(|k| (corners[k] - corners[(k + 1) % 3]).norm()).fold(0.0f32, f32::max);
+            let reach = |s: u32| params.touch_m + params.cell_slack * longest * s as f32 / n as f32;
+            let corner_touch = tri.map(|i| coarse_distance[i as usize] < reach(n));
+            if !corner_touch.iter().any(|&b| b) {
+                continue;
+            }
+            stats.triangles_touching += 1;
+            let grid = tess.triangle_grid(t);
+            self.touch.fill(false);
+            for (k, &(i, j)) in [(0, 0), (n, 0), (0, n)].iter().enumerate() {
+                self.touch[local_index(n, i, j)] = corner_touch[k];
+                // A coarse particle the coarse stage left inside (or within the margin)
+                // is raised like any detail vertex.
+                let v = tri[k] as usize;
+                if coarse_distance[v] < params.margin_m && self.tested[v].is_nan() {
+                    let fresh = probe.seed(tri[k]);
+                    if self.hints[v] == u32::MAX {
+                        self.hints[v] = fresh;
+                    }
+                    let (dist, h, ok) = raise(surface, v, probe, &mut self.hints[v], fresh, params);
+                    stats.vertices_tested += 1;
+                    stats.unresolved += usize::from(!ok);
+                    if h > 0.0 {
+                        stats.vertices_raised += 1;
+                        stats.max_floor_m = stats.max_floor_m.max(h);
+                    }
+                    self.floor[v] = h;
+                    self.tested[v] = dist;
+                }
+            }
+            for w in strides.windows(2) {
+                let (coarse, s) = (w[0], w[1]);
+                for (l, &[i, j]) in tess.local_ij().iter().enumerate() {
+                    if tess.local_stride(l) != s {
+                        continue;
+                    }
+                    let (i, j) = (u32::from(i), u32::from(j));
+                    let (ci, cj) = (i / coarse * coarse, j / coarse * coarse);
+                    let near = [(ci, cj), (ci + coarse, cj), (ci, cj + coarse), (ci + coarse, cj + coarse)]
+                        .into_iter()
+                        .filter(|&(a, b)| a + b <= n)
+                        .any(|(a, b)| self.touch[local_index(n, a, b)]);
+                    if !near {
+                        continue;
+                    }
+                    let d = grid[l] as usize;
+                    let dist = if self.tested[d].is_nan() {
+                        // This frame's seed: the patch corner nearest in the grid.
+                        let corner = if i + j < n / 2 {
+                            0
+                        } else if i >= j {
+                            1
+                        } else {
+                            2
+                        };
+                        let fresh = probe.seed(tri[corner]);
+                        if self.hints[d] == u32::MAX {
+                            self.hints[d] = fresh;
+                        }
+                        let (dist, h, ok) = raise(surface, d, probe, &mut self.hints[d], fresh, params);
+                        stats.vertices_tested += 1;
+                        stats.unresolved += usize::from(!ok);
+                        if h > 0.0 {
+                            stats.vertices_raised += 1;
+                            stats.max_floor_m = stats.max_floor_m.max(h);
+                        }
+                        self.floor[d] = h;
+                        self.tested[d] = dist;
+                        dist
+                    } else {
+                        self.tested[d]
+                    };
+                    self.touch[l] = dist < reach(s);
+                }
+            }
+        }
+        Ok(stats)
+    }
+}
+
+fn local_index(n: u32, i: u32, j: u32) -> usize {
+    (j * (n + 1) - j * j.saturating_sub(1) / 2 + i) as usize
+}
+
+/// Distance at the base point and the height along `n_i` that clears the body.
+fn raise(
+    surface: &PnSurface,
+    d: usize,
+    probe: &mut dyn BodyProbe,
+    hint: &mut u32,
+    fresh: u32,
+    params: &PenetrationParams,
+) -> (f32, f32, bool) {
+    let (p, n) = (surface.positions[d], surface.normals[d]);
+    let first = probe.probe(p, hint, fresh);
+    let mut ans = first;
+    let mut h = 0.0f32;
+    for _ in 0..params.iterations {
+        if ans.signed_distance >= params.margin_m {
+            break;
+        }
+        // Moving along n gains n·normal per metre of height; a grazing direction is
+        // capped so one raise stays bounded.
+        let gain = n.dot(&ans.normal).max(0.25);
+        h = (h + (params.margin_m - ans.signed_distance) / gain + 1e-5).min(params.max_raise_m);
+        ans = probe.probe(p + h * n, hint, fresh);
+        if h >= params.max_raise_m {
+            break;
+        }
+    }
+    (first.signed_distance, h, ans.signed_distance > -1e-3)
+}

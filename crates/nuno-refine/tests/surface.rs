@@ -1,0 +1,241 @@
+//! PN tessellation: watertight, interpolating, accurate on a sphere, the paper's sizes
+//! on a real garment cage; detail penetration avoidance against an analytic body.
+
+use std::collections::HashMap;
+
+use nuno_mesh::cage::{CageParams, build_cage};
+use nuno_mesh::obj::{ObjReadOptions, read_obj};
+use nuno_mesh::{LengthUnit, PolyMesh, Vec3, shapes};
+use nuno_refine::{
+    BodyProbe, Penetration, PenetrationParams, PnSurface, ProbeAnswer, QuadSplit, Tessellation, TessellationParams,
+};
+use nuno_testkit::{shared_data, testdata};
+
+/// The one check of this crate: the tessellation of `mesh` is a watertight triangle
+/// mesh with the expected counts, and its PN surface passes through the coarse
+/// vertices. Returns the tessellation and the evaluated surface.
+fn check(mesh: &PolyMesh, params: TessellationParams) -> (Tessellation, PnSurface) {
+    let tess = Tessellation::new(mesh, params).expect("tessellates");
+    let n = params.segments as usize;
+    let (t, e, v) = (tess.triangles().len(), tess.edges().len(), mesh.n_vertices());
+    assert_eq!(tess.n_detail(), v + e * (n - 1) + t * (n - 1) * (n.max(2) - 2) / 2, "detail vertex count");
+    assert_eq!(tess.indices().len(), t * n * n, "detail triangle count");
+    // Watertight: every detail edge has one or two triangles, and the one-sided ones lie
+    // on coarse boundary edges (no cracks along shared coarse edges).
+    let mut uses: HashMap<[u32; 2], u32> = HashMap::new();
+    for tri in tess.indices() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            *uses.entry(if a < b { [a, b] } else { [b, a] }).or_default() += 1;
+        }
+    }
+    let mut coarse_uses: HashMap<[u32; 2], u32> = HashMap::new();
+    for t in tess.triangles() {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *coarse_uses.entry(if a < b { [a, b] } else { [b, a] }).or_default() += 1;
+        }
+    }
+    let open_coarse = coarse_uses.values().filter(|&&c| c == 1).count();
+    assert!(uses.values().all(|&c| c == 1 || c == 2), "non-manifold detail edge");
+    let open_detail = uses.values().filter(|&&c| c == 1).count();
+    assert_eq!(open_detail, open_coarse * n, "open detail edges = segments x open coarse edges");
+    let mut normals = Vec::new();
+    tess.coarse_normals(&mesh.positions, &mut normals);
+    let mut surface = PnSurface::default();
+    tess.evaluate(&mesh.positions, &normals, &mut surface).expect("evaluates");
+    assert_eq!(&surface.positions[..v], &mesh.positions[..], "PN surface interpolates the coarse vertices");
+    assert!(surface.positions.iter().chain(&surface.normals).all(|p| p.iter().all(|c| c.is_finite())));
+    (tess, surface)
+}
+
+fn long_skirt_cage(target: usize) -> PolyMesh {
+    let (mut g, _) =
+        read_obj(&testdata("garments/long_skirt.obj"), ObjReadOptions { unit: LengthUnit::Metre }).expect("loads");
+    g.orient_consistently().expect("orientable");
+    let mut params = CageParams::for_area(1.0);
+    params.target_vertices = target;
+    build_cage(&g, &params).expect("cage").mesh
+}
+
+#[test]
+fn flat_grid_stays_flat_and_counts_match() {
+    let grid = shapes::grid(4, 3, 0.4, 0.3, 0.0);
+    for n in [1, 2, 3, 6, 8] {
+        let (_, s) = check(&grid, TessellationParams { segments: n, ..Default::default() });
+        assert!(s.positions.iter().all(|p| p.y.abs() < 1e-6), "n = {n}: a planar mesh gives a planar surface");
+        assert!(s.normals.iter().all(|m| (m.y.abs() - 1.0).abs() < 1e-5));
+    }
+}
+
+#[test]
+fn shared_edges_agree_between_neighbouring_patches() {
+    // Evaluate the shared edge's cubic from both triangles' control points: same curve.
+    let tube = shapes::tube(8, 4, 0.1, 0.4);
+    let (tess, s) = check(&tube, TessellationParams::default());
+    let mut normals = Vec::new();
+    tess.coarse_normals(&tube.positions, &mut normals);
+    let mut worst = 0.0f32;
+    let mut owner_of_edge: HashMap<[u32; 2], usize> = HashMap::new();
+    for (t, tri) in tess.triangles().iter().enumerate() {
+        let (ctrl, _) =
+            nuno_refine::pn_patch_point(tri.map(|i| tube.positions[i as usize]), tri.map(|i| normals[i as usize]));
+        // Points on edge v0 -> v1 of this patch, at every segment.
+        for i in 1..6u32 {
+            let u = i as f32 / 6.0;
+            let w = 1.0 - u;
+            let p = ctrl[0] * w * w * w + ctrl[1] * u * u * u + ctrl[3] * 3.0 * w * w * u + ctrl[4] * 3.0 * w * u * u;
+            let d = tess.grid_vertex(t, i, 0) as usize;
+            worst = worst.max((p - s.positions[d]).norm());
+        }
+        owner_of_edge.insert([tri[0], tri[1]], t);
+    }
+    assert!(worst < 1e-6, "edge points differ by {worst} m between the patches beside them");
+}
+
+#[test]
+fn sphere_is_reproduced_and_the_short_diagonal_is_closer() {
+    // A twisted UV sphere: each latitude ring turned by most of a longitude step
+    // against the one above, so every quad is skewed and its diagonals differ.
+    let mut sphere = shapes::uv_sphere(Vec3::zeros(), 1.0, 12, 8);
+    for p in &mut sphere.positions {
+        let ring = p.y.clamp(-1.0, 1.0).acos() / (std::f32::consts::PI / 8.0);
+        let turn = ring * 0.8 * std::f32::consts::TAU / 12.0;
+        let (s, c) = turn.sin_cos();
+        *p = Vec3::new(c * p.x + s * p.z, p.y, -s * p.x + c * p.z);
+    }
+    let mut report = Vec::new();
+    for split in [QuadSplit::ShortDiagonal, QuadSplit::LongDiagonal] {
+        let tess = Tessellation::new(&sphere, TessellationParams { segments: 6, quad_split: split }).expect("tess");
+        // Exact sphere normals at the coarse vertices.
+        let normals: Vec<Vec3> = sphere.positions.iter().map(|p| p.normalize()).collect();
+        let mut s = PnSurface::default();
+        tess.evaluate(&sphere.positions, &normals, &mut s).expect("evaluates");
+        let dev: Vec<f32> = s.positions.iter().map(|p| (p.norm() - 1.0).abs()).collect();
+        let mean = dev.iter().sum::<f32>() / dev.len() as f32;
+        let max = dev.iter().cloned().fold(0.0, f32::max);
+        // Flat-triangle baseline: the same sample points on the coarse chords.
+        let mut flat = 0.0f32;
+        for (t, tri) in tess.triangles().iter().enumerate() {
+            for (l, _) in tess.local_ij().iter().enumerate() {
+                let b = tess.barycentric(l);
+                let p: Vec3 = (0..3).map(|k| b[k] * sphere.positions[tri[k] as usize]).sum();
+                flat += (p.norm() - 1.0).abs();
+                let _ = t;
+            }
+        }
+        let flat = flat / (tess.triangles().len() * tess.local_ij().len()) as f32;
+        report.push((split, mean, max, flat));
+        println!("{split:?}: PN mean |r-1| {mean:.5}, max {max:.5}; flat chords mean {flat:.5}");
+        assert!(mean < flat / 5.0, "{split:?}: PN must be far closer to the sphere than flat triangles");
+    }
+    assert!(report[0].1 <= report[1].1, "short diagonal {:?} vs long {:?}", report[0], report[1]);
+}
+
+#[test]
+fn real_garment_cage_tessellates_at_the_papers_density() {
+    let cage = long_skirt_cage(322);
+    let (tess, s) = check(&cage, TessellationParams::default());
+    let (quads, tris) = cage.face_counts();
+    println!(
+        "long skirt cage: {} vertices, {quads} quads + {tris} tris -> {} detail vertices, {} detail triangles",
+        cage.n_vertices(),
+        tess.n_detail(),
+        tess.indices().len()
+    );
+    // The paper: 322 vertices, 267 quads + 63 tris -> 10,912 / 21,528.
+    assert!((9_000..13_000).contains(&tess.n_detail()));
+    // Detail triangles face the way the PN normals do (a few flip where the cage folds
+    // sharply; at most 0.5%).
+    let mut normals = Vec::new();
+    tess.coarse_normals(&cage.positions, &mut normals);
+    let flipped = tess
+        .indices()
+        .iter()
+        .filter(|t| {
+            let [a, b, c] = t.map(|i| s.positions[i as usize]);
+            let fnrm = (b - a).cross(&(c - a));
+            fnrm.dot(&(s.normals[t[0] as usize] + s.normals[t[1] as usize] + s.normals[t[2] as usize])) < 0.0
+        })
+        .count();
+    assert!(flipped * 200 < tess.indices().len(), "{flipped} detail triangles disagree with the PN normals");
+}
+
+#[test]
+fn shared_garments_tessellate() {
+    for name in ["blouse_longsleeve_on_female.obj", "pants_on_female.obj", "skirt_pencil_on_female.obj"] {
+        let (mut g, _) = read_obj(
+            &shared_data(&format!("garments/makehuman-on-female/{name}")),
+            ObjReadOptions { unit: LengthUnit::Decimetre },
+        )
+        .expect("loads");
+        g.orient_consistently().expect("orientable");
+        let area: f32 = (0..g.n_faces()).map(|f| g.face_area(f)).sum();
+        let cage = build_cage(&g, &CageParams::for_area(area)).expect("cage").mesh;
+        let (tess, _) = check(&cage, TessellationParams::default());
+        println!("{name}: {} coarse -> {} detail vertices", cage.n_vertices(), tess.n_detail());
+    }
+}
+
+#[test]
+fn bad_input_is_reported() {
+    let grid = shapes::grid(2, 2, 0.2, 0.2, 0.0);
+    assert!(Tessellation::new(&grid, TessellationParams { segments: 0, ..Default::default() }).is_err());
+    let tess = Tessellation::new(&grid, TessellationParams::default()).expect("tess");
+    let mut s = PnSurface::default();
+    let mut x = grid.positions.clone();
+    let nrm = vec![Vec3::y(); x.len()];
+    assert!(tess.evaluate(&x[1..], &nrm, &mut s).is_err(), "short buffer");
+    x[4].x = f32::NAN;
+    let err = tess.evaluate(&x, &nrm, &mut s).expect_err("NaN");
+    assert!(err.to_string().contains("coarse positions[4]"), "{err}");
+}
+
+/// A sphere as the body.
+struct Ball {
+    center: Vec3,
+    radius: f32,
+    probes: usize,
+}
+
+impl BodyProbe for Ball {
+    fn seed(&self, _: u32) -> u32 {
+        0
+    }
+    fn probe(&mut self, p: Vec3, _: &mut u32, _: u32) -> ProbeAnswer {
+        self.probes += 1;
+        let d = p - self.center;
+        ProbeAnswer { signed_distance: d.norm() - self.radius, normal: d.normalize() }
+    }
+}
+
+#[test]
+fn penetration_is_found_hierarchically_and_cleared() {
+    // A flat cloth, coarse spacing 0.1 m, over a ball whose top pokes 5 mm through the
+    // middle of one coarse cell.
+    let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
+    let (tess, s) = check(&grid, TessellationParams::default());
+    let mut ball = Ball { center: Vec3::new(0.05, -0.095, 0.05), radius: 0.1, probes: 0 };
+    let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
+    let params = PenetrationParams::default();
+    let mut pen = Penetration::new(&tess);
+    let stats = pen.run(&tess, &s, &dist, &mut ball, &params).expect("runs");
+    println!("{stats:?}");
+    // Every detail vertex, at its floor, is out by the margin (exhaustive check).
+    let mut worst = f32::INFINITY;
+    for d in 0..tess.n_detail() {
+        let p = s.positions[d] + pen.floor()[d] * s.normals[d];
+        worst = worst.min((p - ball.center).norm() - ball.radius);
+    }
+    assert!(worst > params.margin_m - 1e-4, "a detail vertex stays {worst} m from the ball");
+    assert!(stats.vertices_raised > 0 && stats.max_floor_m > 0.005);
+    assert!(stats.triangles_touching < stats.triangles / 4, "{stats:?}");
+    assert!(stats.vertices_tested * 5 < stats.vertices, "hierarchy must test few vertices: {stats:?}");
+    assert_eq!(stats.vertices_tested, ball.probes.min(stats.vertices_tested));
+    // Far away, nothing is tested at all.
+    ball.center.y = -1.0;
+    let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
+    let stats = pen.run(&tess, &s, &dist, &mut ball, &params).expect("runs");
+    assert_eq!((stats.triangles_touching, stats.vertices_tested), (0, 0));
+    assert!(pen.floor().iter().all(|&h| h == 0.0));
+}

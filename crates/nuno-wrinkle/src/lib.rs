@@ -1,0 +1,76 @@
+//! Wrinkle deformation (method.md M9–M13): per detail vertex a height `h_i ≥ 0` along
+//! the PN control direction, `P_i = P_smoothed,i + h_i n_i` (eq. 2), carried from frame
+//! to frame and corrected (eq. 3): `h_i = h_last,i + Δh_penetration,i + Δh_deformation,i`.
+//!
+//! One [`Wrinkles::step`] per frame does, in order:
+//!
+//! 1. **Force interpolation (M9.1).** The coarse cloth's in-plane spring forces arrive
+//!    as one *compression tensor* per coarse vertex, `S = Σ_springs c_s û_s û_sᵀ` (N;
+//!    `c_s > 0` when the spring is shorter than rest). They are interpolated along each
+//!    coarse edge, attenuated by the curvature transmission rate `c_k = cos θ_k`
+//!    (eq. 4, clamped to `[0, 1]`) multiplied along the way from each end, and weighted
+//!    linearly by the distance to that end; interior vertices average the three grid
+//!    lines through them (a triangle has three directions; the paper's quads have two).
+//! 2. **Vertical force (M9.2, eqs. 6–7).** `vf_i = Σ_j ef_j · d̂_ji` with
+//!    `ef_j = S_j d̂_ji`, `d̂_ji = (p_i − p_j)/|p_i − p_j|`: the force neighbour `j`
+//!    pushes towards `i` with. **Sign convention (method.md's open point), settled by
+//!    the strip scenes:** a strip compressed from both ends gets `vf > 0` everywhere
+//!    along it, a stretched strip `vf < 0`. A per-particle *net* force cannot do this:
+//!    uniform compression leaves every interior particle in equilibrium, net force 0,
+//!    so nothing would wrinkle in the middle (a test shows it).
+//! 3. **Length preservation (M10, eqs. 8–11)** on the displaced surface of the last
+//!    frame, and the **deformation limit (M11, eq. 12)**; `Δh_deformation` takes the
+//!    smaller magnitude, in the direction of `vf` (up when pushed, down when pulled).
+//! 4. **Penetration (M8)**: the floors from `nuno-refine` (`h ≥ floor`).
+//! 5. **Constraints (M12)** in the paper's order: `h ≥ 0`; no detail edge longer than
+//!    its rest length (the higher end is lowered); `h = 0` inside coarse faces whose
+//!    edges are all stretched. None lowers a vertex below its penetration floor.
+//! 6. **Shading normals (M13, eqs. 13–14)**: the displaced mesh's normal blended with
+//!    the PN normal by `α = min(h / h_normal, 1)`.
+//!
+//! Coarse vertices keep `h = 0` ([`WrinkleParams::pin_coarse`]): the surface passes
+//! through the simulated particles (M7), which carry the body contact, and wrinkles
+//! rise *between* them. Unpinned, a uniformly compressed flat strip only lifts off as a
+//! whole and gains no length (a test shows it).
+//!
+//! **This crate knows nothing of springs, bodies or GPUs**: it reads compression
+//! tensors per coarse vertex, a PN surface and height floors, and writes heights,
+//! positions and normals.
+
+mod wrinkle;
+
+pub use wrinkle::{WrinkleParams, WrinkleStats, Wrinkles, quadratic_form};
+
+/// Errors of the wrinkle stage.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum WrinkleError {
+    /// A parameter is outside its range.
+    #[error("parameter {name} = {value}: expected {expected}")]
+    Parameter {
+        /// Which parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it should be.
+        expected: &'static str,
+    },
+    /// Input buffers do not match the tessellation.
+    #[error("{what}: {got} entries, the tessellation needs {expected}")]
+    Length {
+        /// Which buffer.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The length needed.
+        expected: usize,
+    },
+    /// An input value is not finite.
+    #[error("{what}[{index}] is not finite")]
+    NotFinite {
+        /// Which buffer.
+        what: &'static str,
+        /// The first bad element.
+        index: usize,
+    },
+}

@@ -1,0 +1,519 @@
+//! The per-frame wrinkle update: see the crate docs for the order of the steps.
+
+use nuno_mesh::Vec3;
+use nuno_refine::{PnSurface, Tessellation};
+
+use crate::WrinkleError;
+
+/// Wrinkle constants. Units are SI; the paper gives only `k_outplane`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WrinkleParams {
+    /// `k_outplane` of eqs. 9–10 and 12. Default 1.0, the paper's value. In eqs. 9–10
+    /// it turns a force difference into length gained per metre of height (1/N), so
+    /// eq. 11's `ΔL_required / ΔL_expected` is a height in metres; in eq. 12 it is a
+    /// mobility, m/(N·s): a vertex pushed with 1 N rises 1 m/s.
+    pub k_outplane: f32,
+    /// Apply eq. 12's limit (M11). Default true; false reproduces the paper's failure
+    /// (eq. 11 alone) for the stability test.
+    pub limit_by_force: bool,
+    /// Keep coarse vertices at `h = 0`. Default true (see the crate docs).
+    pub pin_coarse: bool,
+    /// Detail edges may be this much longer than at rest before M12 lowers the higher
+    /// end (fraction). Default 0.02. With 0 ("no stretching" to the letter) any height
+    /// difference across an unstrained direction is forbidden, and the slowest-rising
+    /// vertex of a line pins the whole line: the compressed-strip scene stays flat. 2%
+    /// lets a 6-segment wrinkle vary by a fifth of an edge across the fold direction
+    /// and stays well under the coarse strain limit (8%).
+    pub stretch_allowance: f32,
+    /// Passes of the edge-length constraint per frame. Default 2: a tent of heights
+    /// settles in a few frames; more passes cost ~15 µs each on a 10,900-vertex garment.
+    pub length_passes: u32,
+    /// `h_normal` of eq. 13 (m): heights above it shade with the deformed normal only.
+    /// Default 0.004 m, about a wrinkle's amplitude on a 6-segment dress.
+    pub h_normal_m: f32,
+}
+
+impl Default for WrinkleParams {
+    fn default() -> Self {
+        WrinkleParams {
+            k_outplane: 1.0,
+            limit_by_force: true,
+            pin_coarse: true,
+            stretch_allowance: 0.02,
+            length_passes: 2,
+            h_normal_m: 0.004,
+        }
+    }
+}
+
+impl WrinkleParams {
+    /// Checks ranges.
+    pub fn validate(&self) -> Result<(), WrinkleError> {
+        let bad = |name, value: f32, expected| Err(WrinkleError::Parameter { name, value: value as f64, expected });
+        if !(self.k_outplane.is_finite() && self.k_outplane > 0.0) {
+            return bad("k_outplane", self.k_outplane, "a finite value > 0");
+        }
+        if !(self.stretch_allowance.is_finite() && (0.0..1.0).contains(&self.stretch_allowance)) {
+            return bad("stretch_allowance", self.stretch_allowance, "0 <= allowance < 1");
+        }
+        if !(self.h_normal_m.is_finite() && self.h_normal_m > 0.0) {
+            return bad("h_normal_m", self.h_normal_m, "a height > 0 m");
+        }
+        if self.length_passes > 64 {
+            return bad("length_passes", self.length_passes as f32, "at most 64 passes");
+        }
+        Ok(())
+    }
+}
+
+/// What one [`Wrinkles::step`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WrinkleStats {
+    /// Largest height after the step (m).
+    pub max_height_m: f32,
+    /// Mean height over all detail vertices (m).
+    pub mean_height_m: f32,
+    /// Detail vertices with `h > 0`.
+    pub raised: usize,
+    /// Largest `|Δh_deformation|` of the step, before the constraints (m).
+    pub max_step_m: f32,
+    /// Vertices where eq. 12 was the smaller (the force limit acted).
+    pub force_limited: usize,
+    /// Largest `vf` (N).
+    pub max_vf: f32,
+    /// Smallest `vf` (N).
+    pub min_vf: f32,
+    /// Coarse edges with `ΔLE_required > 0` (surface shorter than the cloth).
+    pub compressed_edges: usize,
+    /// Coarse faces flattened by M12 (all edges stretched).
+    pub flattened_faces: usize,
+}
+
+/// Heights, carried across frames, and the displaced surface.
+#[derive(Clone, Debug)]
+pub struct Wrinkles {
+    h: Vec<f32>,
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    deform_normals: Vec<Vec3>,
+    stress: Vec<[f32; 6]>,
+    vf: Vec<f32>,
+    dl_required: Vec<f32>,
+    edge_deficit: Vec<f32>,
+    vertex_deficit: Vec<f32>,
+    vertex_edges: Vec<u32>,
+    rest_edge: Vec<f32>,
+    rest_detail: Vec<f32>,
+    chain: Vec<u32>,
+    edge_faces: Vec<u8>,
+    edge_flat: Vec<u8>,
+}
+
+/// The largest height step eq. 11 may propose in one frame (m): 1 m, far beyond any
+/// wrinkle, only so that the unlimited variant (the paper's failure) stays finite.
+const MAX_LENGTH_STEP_M: f32 = 1.0;
+
+/// `dᵀ S d` for a symmetric tensor stored as (xx, yy, zz, xy, xz, yz).
+pub fn quadratic_form(s: &[f32; 6], d: Vec3) -> f32 {
+    s[0] * d.x * d.x
+        + s[1] * d.y * d.y
+        + s[2] * d.z * d.z
+        + 2.0 * (s[3] * d.x * d.y + s[4] * d.x * d.z + s[5] * d.y * d.z)
+}
+
+fn axpy(out: &mut [f32; 6], a: f32, s: &[f32; 6]) {
+    for k in 0..6 {
+        out[k] += a * s[k];
+    }
+}
+
+/// Transmission rate at the middle of three points (eq. 4), clamped to [0, 1].
+fn transmission(a: Vec3, k: Vec3, b: Vec3) -> f32 {
+    let (u, v) = (k - a, b - k);
+    let l = u.norm() * v.norm();
+    if l > 0.0 { (u.dot(&v) / l).clamp(0.0, 1.0) } else { 1.0 }
+}
+
+/// Interpolates the end tensors `sa`, `sb` of a line onto its interior nodes, with
+/// transmission products from each end (M9.1), into `out[1..m]`.
+fn along_line(nodes: &[u32], p: &[Vec3], sa: [f32; 6], sb: [f32; 6], out: &mut [[f32; 6]; 34]) {
+    let m = nodes.len() - 1;
+    let mut c = [1.0f32; 34];
+    for k in 1..m {
+        c[k] = transmission(p[nodes[k - 1] as usize], p[nodes[k] as usize], p[nodes[k + 1] as usize]);
+    }
+    // Backward products T_b[k] = Π_{q=k}^{m-1} c_q, built from the far end.
+    let mut tb = [1.0f32; 34];
+    for k in (1..m).rev() {
+        tb[k] = tb[k + 1] * c[k];
+    }
+    let mut ta = 1.0f32;
+    for k in 1..m {
+        ta *= c[k];
+        let t = k as f32 / m as f32;
+        let mut s = [0.0f32; 6];
+        axpy(&mut s, (1.0 - t) * ta, &sa);
+        axpy(&mut s, t * tb[k], &sb);
+        out[k] = s;
+    }
+}
+
+impl Wrinkles {
+    /// Flat heights over `tess`, with rest lengths measured on `rest`, the PN surface of
+    /// the coarse rest shape: `L_rest,e` of eq. 8 is the rest arc length along coarse
+    /// edge `e`, and each detail edge's rest length bounds its stretch (M12).
+    pub fn new(tess: &Tessellation, rest: &PnSurface) -> Result<Wrinkles, WrinkleError> {
+        check_len("rest PN surface", rest.positions.len(), tess.n_detail())?;
+        let p = &rest.positions;
+        let mut chain = Vec::new();
+        let rest_edge = (0..tess.edges().len())
+            .map(|e| {
+                tess.edge_chain(e, &mut chain);
+                chain.windows(2).map(|w| (p[w[1] as usize] - p[w[0] as usize]).norm()).sum()
+            })
+            .collect();
+        let rest_detail = tess.detail_edges().iter().map(|&[a, b]| (p[a as usize] - p[b as usize]).norm()).collect();
+        let mut vertex_edges = vec![0u32; tess.n_coarse()];
+        for &[a, b] in tess.edges() {
+            vertex_edges[a as usize] += 1;
+            vertex_edges[b as usize] += 1;
+        }
+        let mut edge_faces = vec![0u8; tess.edges().len()];
+        for f in 0..tess.n_faces() {
+            for &e in tess.face_edges(f) {
+                edge_faces[e as usize] = edge_faces[e as usize].saturating_add(1);
+            }
+        }
+        let nd = tess.n_detail();
+        Ok(Wrinkles {
+            edge_flat: vec![0; edge_faces.len()],
+            edge_faces,
+            h: vec![0.0; nd],
+            positions: rest.positions.clone(),
+            normals: rest.normals.clone(),
+            deform_normals: vec![Vec3::zeros(); nd],
+            stress: vec![[0.0; 6]; nd],
+            vf: vec![0.0; nd],
+            dl_required: vec![0.0; nd],
+            edge_deficit: vec![0.0; tess.edges().len()],
+            vertex_deficit: vec![0.0; tess.n_coarse()],
+            vertex_edges,
+            rest_edge,
+            rest_detail,
+            chain,
+        })
+    }
+
+    /// Replaces `L_rest,e` (per coarse edge of the tessellation, m), e.g. with the cloth
+    /// lengths of the original garment along cage edges.
+    pub fn set_edge_rest_lengths(&mut self, lengths: &[f32]) -> Result<(), WrinkleError> {
+        check_len("edge rest lengths", lengths.len(), self.rest_edge.len())?;
+        check_finite("edge rest lengths", lengths.iter().copied())?;
+        self.rest_edge.copy_from_slice(lengths);
+        Ok(())
+    }
+
+    /// `L_rest,e` per coarse edge (m).
+    pub fn edge_rest_lengths(&self) -> &[f32] {
+        &self.rest_edge
+    }
+
+    /// Heights `h_i` (m).
+    pub fn heights(&self) -> &[f32] {
+        &self.h
+    }
+
+    /// Displaced detail positions `P_i` (m).
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// Shading normals (M13).
+    pub fn normals(&self) -> &[Vec3] {
+        &self.normals
+    }
+
+    /// Vertical forces `vf_i` of the last step (N).
+    pub fn vertical_forces(&self) -> &[f32] {
+        &self.vf
+    }
+
+    /// `ΔLE_required,e` per coarse edge of the last step (m; > 0: the surface is shorter
+    /// than the cloth).
+    pub fn edge_deficits(&self) -> &[f32] {
+        &self.edge_deficit
+    }
+
+    /// Sets every height to zero (a teleport, a garment change).
+    pub fn reset(&mut self) {
+        self.h.fill(0.0);
+    }
+
+    /// One frame of length `dt_s`: `coarse_stress` is the compression tensor per coarse
+    /// vertex (N, see the crate docs), `floor` the penetration floor per detail vertex
+    /// (m, from `nuno_refine::Penetration`; empty for no body).
+    pub fn step(
+        &mut self,
+        tess: &Tessellation,
+        surface: &PnSurface,
+        coarse_stress: &[[f32; 6]],
+        floor: &[f32],
+        dt_s: f32,
+        params: &WrinkleParams,
+    ) -> Result<WrinkleStats, WrinkleError> {
+        params.validate()?;
+        if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= 1.0) {
+            return Err(WrinkleError::Parameter { name: "dt_s", value: dt_s as f64, expected: "0 < dt <= 1 s" });
+        }
+        let nd = tess.n_detail();
+        check_len("PN surface", surface.positions.len(), nd)?;
+        check_len("coarse stress", coarse_stress.len(), tess.n_coarse())?;
+        if !floor.is_empty() {
+            check_len("penetration floor", floor.len(), nd)?;
+        }
+        check_finite("coarse stress", coarse_stress.iter().flat_map(|s| s.iter().copied()))?;
+        let _span = tracing::trace_span!("wrinkle").entered();
+        let ps = &surface.positions;
+        let pn = &surface.normals;
+        let mut stats = WrinkleStats { min_vf: f32::INFINITY, max_vf: f32::NEG_INFINITY, ..Default::default() };
+
+        // M9.1: compression tensors onto the detail vertices.
+        self.stress[..tess.n_coarse()].copy_from_slice(coarse_stress);
+        let mut acc = [[0.0f32; 6]; 34];
+        for e in 0..tess.edges().len() {
+            tess.edge_chain(e, &mut self.chain);
+            let m = self.chain.len() - 1;
+            let (sa, sb) = (self.stress[self.chain[0] as usize], self.stress[self.chain[m] as usize]);
+            along_line(&self.chain, ps, sa, sb, &mut acc);
+            for k in 1..m {
+                self.stress[self.chain[k] as usize] = acc[k];
+            }
+        }
+        let n = tess.segments();
+        let interior_start = tess.n_coarse() + tess.edges().len() * (n as usize - 1);
+        for s in &mut self.stress[interior_start..] {
+            *s = [0.0; 6];
+        }
+        // Interior vertices: the mean over the three grid lines through them (lines of
+        // constant i, j and i + j, between two edge vertices).
+        let mut line = [0u32; 34];
+        for t in 0..tess.triangles().len() {
+            for fixed in 1..n.saturating_sub(1) {
+                let m = n - fixed;
+                for family in 0..3 {
+                    for q in 0..=m {
+                        line[q as usize] = match family {
+                            0 => tess.grid_vertex(t, q, fixed),
+                            1 => tess.grid_vertex(t, fixed, q),
+                            _ => tess.grid_vertex(t, m - q, q),
+                        };
+                    }
+                    let nodes = &line[..=m as usize];
+                    let (sa, sb) = (self.stress[nodes[0] as usize], self.stress[nodes[m as usize] as usize]);
+                    along_line(nodes, ps, sa, sb, &mut acc);
+                    for k in 1..m as usize {
+                        axpy(&mut self.stress[nodes[k] as usize], 1.0 / 3.0, &acc[k]);
+                    }
+                }
+            }
+        }
+
+        // M9.2: vertical force per detail vertex (eqs. 6–7).
+        for i in 0..nd {
+            let mut vf = 0.0;
+            for &j in tess.neighbors(i) {
+                let r = ps[i] - ps[j as usize];
+                let len = r.norm();
+                if len > 0.0 {
+                    // ef_j · d̂ = ℓ d̂ᵀ σ_j d̂ = (r ᵀ σ_j r) / ℓ.
+                    vf += quadratic_form(&self.stress[j as usize], r) / len;
+                }
+            }
+            self.vf[i] = vf;
+            stats.min_vf = stats.min_vf.min(vf);
+            stats.max_vf = stats.max_vf.max(vf);
+        }
+
+        // M10.1: length deficit per coarse edge on last frame's displaced surface.
+        let displaced = |d: usize, h: &[f32]| ps[d] + h[d] * pn[d];
+        self.vertex_deficit.fill(0.0);
+        for e in 0..tess.edges().len() {
+            tess.edge_chain(e, &mut self.chain);
+            let len: f32 = self
+                .chain
+                .windows(2)
+                .map(|w| (displaced(w[1] as usize, &self.h) - displaced(w[0] as usize, &self.h)).norm())
+                .sum();
+            let deficit = self.rest_edge[e] - len;
+            self.edge_deficit[e] = deficit;
+            if deficit > 0.0 {
+                stats.compressed_edges += 1;
+            }
+            let [a, b] = tess.edges()[e];
+            self.vertex_deficit[a as usize] += deficit;
+            self.vertex_deficit[b as usize] += deficit;
+        }
+        for (v, d) in self.vertex_deficit.iter_mut().enumerate() {
+            *d /= self.vertex_edges[v].max(1) as f32;
+        }
+        // M10.2: plain (barycentric) interpolation onto the detail vertices.
+        for d in 0..nd {
+            let (t, l) = tess.owner(d);
+            self.dl_required[d] = if t == u32::MAX {
+                self.vertex_deficit.get(d).copied().unwrap_or(0.0)
+            } else {
+                let b = tess.barycentric(l as usize);
+                let tri = tess.triangles()[t as usize];
+                (0..3).map(|k| b[k] * self.vertex_deficit[tri[k] as usize]).sum()
+            };
+        }
+
+        // M10.3–M11: the height change, then eq. 3 with the penetration floor.
+        let k = params.k_outplane;
+        for i in 0..nd {
+            if params.pin_coarse && i < tess.n_coarse() {
+                // Pinned to the particle, unless the particle itself is inside the body.
+                self.h[i] = if floor.is_empty() { 0.0 } else { floor[i] };
+                continue;
+            }
+            let (vf_i, h_i) = (self.vf[i], self.h[i]);
+            let mut expected = 0.0;
+            for &j in tess.neighbors(i) {
+                let (vf_j, h_j) = (self.vf[j as usize], self.h[j as usize]);
+                let dv = (vf_i - vf_j).abs() * k;
+                expected += if (vf_i - vf_j) * (h_i - h_j) >= 0.0 { dv } else { -dv };
+            }
+            let required = self.dl_required[i];
+            // Eq. 11 when required and expected agree in sign; eq. 10 counts a tie as a
+            // gain, so zero expected change with length missing is an unbounded step
+            // (capped at MAX_LENGTH_STEP_M so that eq. 11 alone stays finite).
+            let agree = if required > 0.0 { expected >= 0.0 } else { required < 0.0 && expected < 0.0 };
+            let by_length = if agree { (required / expected).abs().min(MAX_LENGTH_STEP_M) } else { 0.0 };
+            let by_force = (k * vf_i * dt_s).abs();
+            let magnitude = if params.limit_by_force {
+                if by_force < by_length {
+                    stats.force_limited += 1;
+                }
+                by_length.min(by_force)
+            } else {
+                by_length
+            };
+            let step = magnitude.copysign(vf_i);
+            stats.max_step_m = stats.max_step_m.max(magnitude);
+            self.h[i] = h_i + step;
+        }
+
+        // M12 in order (never below the penetration floor).
+        let floor_of = |d: usize| if floor.is_empty() { 0.0 } else { floor[d] };
+        for (d, h) in self.h.iter_mut().enumerate() {
+            *h = h.max(0.0).max(floor_of(d));
+        }
+        for _ in 0..params.length_passes {
+            for (e, &[a, b]) in tess.detail_edges().iter().enumerate() {
+                let (a, b) = (a as usize, b as usize);
+                let (pa, pb) = (displaced(a, &self.h), displaced(b, &self.h));
+                let base = (ps[a] - ps[b]).norm();
+                let limit = (self.rest_detail[e] * (1.0 + params.stretch_allowance)).max(base);
+                if (pa - pb).norm() <= limit * (1.0 + 1e-5) {
+                    continue;
+                }
+                // Close the height gap until the edge fits: the higher end comes down and
+                // the lower goes up by half each (a pinned or floored end does not move,
+                // the other takes it all). Lowering only the higher end would freeze
+                // valleys: eq. 10 never lifts a vertex that is below a neighbour with
+                // less force, and the compressed-strip scene stayed 15% short.
+                let (hi, lo) = if self.h[a] >= self.h[b] { (a, b) } else { (b, a) };
+                let other = displaced(lo, &self.h);
+                let r = ps[hi] - other;
+                let an = r.dot(&pn[hi]);
+                let disc = an * an - r.norm_squared() + limit * limit;
+                let fit = if disc >= 0.0 { -an + disc.sqrt() } else { self.h[lo] };
+                let excess = (self.h[hi] - fit.max(self.h[lo])).max(0.0);
+                let hi_fixed = params.pin_coarse && hi < tess.n_coarse();
+                let lo_fixed = params.pin_coarse && lo < tess.n_coarse();
+                let (down, up) = match (hi_fixed, lo_fixed) {
+                    (true, true) => (0.0, 0.0),
+                    (true, false) => (0.0, excess),
+                    (false, true) => (excess, 0.0),
+                    (false, false) => (0.5 * excess, 0.5 * excess),
+                };
+                let new_hi = (self.h[hi] - down).max(floor_of(hi));
+                let up = up + (down - (self.h[hi] - new_hi));
+                self.h[hi] = new_hi;
+                self.h[lo] += up;
+            }
+        }
+        // A stretched edge between flattened faces (or a flattened face and the
+        // garment's border) is flattened with them; otherwise its vertices keep what
+        // the faces lost, and eq. 11 may never bring them down.
+        self.edge_flat.fill(0);
+        for f in 0..tess.n_faces() {
+            if tess.face_edges(f).iter().all(|&e| self.edge_deficit[e as usize] < 0.0) {
+                stats.flattened_faces += 1;
+                for &d in tess.face_interior(f) {
+                    self.h[d as usize] = floor_of(d as usize);
+                }
+                for &e in tess.face_edges(f) {
+                    self.edge_flat[e as usize] += 1;
+                }
+            }
+        }
+        for e in 0..tess.edges().len() {
+            if self.edge_flat[e] > 0 && self.edge_flat[e] == self.edge_faces[e] {
+                tess.edge_chain(e, &mut self.chain);
+                let m = self.chain.len() - 1;
+                for &d in &self.chain[1..m] {
+                    self.h[d as usize] = floor_of(d as usize);
+                }
+            }
+        }
+
+        // Displaced positions.
+        let mut sum_h = 0.0f64;
+        for d in 0..nd {
+            let h = self.h[d];
+            self.positions[d] = displaced(d, &self.h);
+            stats.max_height_m = stats.max_height_m.max(h);
+            if h > 0.0 {
+                stats.raised += 1;
+            }
+            sum_h += f64::from(h);
+        }
+        stats.mean_height_m = (sum_h / nd.max(1) as f64) as f32;
+        Ok(stats)
+    }
+
+    /// Shading normals for the current heights (M13, eqs. 13–14): the area-weighted
+    /// normal of the displaced mesh blended with the PN normal by
+    /// `α = min(h / h_normal, 1)`. Call after [`Wrinkles::step`].
+    pub fn shade(&mut self, tess: &Tessellation, surface: &PnSurface, params: &WrinkleParams) {
+        let _span = tracing::trace_span!("shading_normals").entered();
+        let pn = &surface.normals;
+        self.deform_normals.fill(Vec3::zeros());
+        for tri in tess.indices() {
+            let [a, b, c] = tri.map(|i| self.positions[i as usize]);
+            let m = (b - a).cross(&(c - a));
+            for &i in tri {
+                self.deform_normals[i as usize] += m;
+            }
+        }
+        for d in 0..self.h.len() {
+            let alpha = (self.h[d] / params.h_normal_m).min(1.0);
+            let deform = self.deform_normals[d].try_normalize(1e-20).unwrap_or(pn[d]);
+            self.normals[d] = (alpha * deform + (1.0 - alpha) * pn[d]).try_normalize(1e-20).unwrap_or(pn[d]);
+        }
+    }
+}
+
+fn check_len(what: &'static str, got: usize, expected: usize) -> Result<(), WrinkleError> {
+    if got == expected { Ok(()) } else { Err(WrinkleError::Length { what, got, expected }) }
+}
+
+fn check_finite(what: &'static str, values: impl Iterator<Item = f32>) -> Result<(), WrinkleError> {
+    for (i, v) in values.enumerate() {
+        if !v.is_finite() {
+            return Err(WrinkleError::NotFinite { what, index: i });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,35 @@
+//! The per-stage table (like the paper's Table 1) for the embedded scene: the long
+//! skirt on a 322-vertex cage (the paper's dress size) over the swaying default body,
+//! coarse dynamics and the full surface stage, 300 frames after 90 of warm-up.
+//!
+//! `cargo run --release -p nuno --example table1`
+
+use nuno::{CageChoice, GarmentSpec, MotionSource, Scene, SceneParams, StageTable};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let body = nuno::assets::default_body()?;
+    let motion = nuno::motion::sway(&body)?;
+    let mut spec = GarmentSpec::new("long skirt", nuno::assets::default_garment()?);
+    spec.cage = CageChoice::Vertices(322);
+    let params = SceneParams { playback: nuno::body::motion::Playback::Loop, ..Default::default() };
+    let mut scene = Scene::new(body, MotionSource::Direct(motion), vec![spec], params)?;
+    for _ in 0..90 {
+        scene.step(1.0 / 60.0)?;
+    }
+    let mut table = StageTable::default();
+    for _ in 0..300 {
+        table.push(&scene.step(1.0 / 60.0)?);
+    }
+    let g = &scene.garments()[0];
+    if let Some(ds) = g.detail_surface() {
+        println!(
+            "{}: {} coarse particles -> {} detail vertices, {} detail triangles",
+            g.name,
+            g.positions().len(),
+            ds.positions().len(),
+            ds.indices().len()
+        );
+    }
+    println!("{table}");
+    Ok(())
+}

@@ -1,0 +1,205 @@
+//! The surface stage of a garment (method.md section 4): PN triangles over the coarse
+//! cloth (M7), detail penetration avoidance against the body (M8), wrinkles from the
+//! coarse compression (M9–M12) and shading normals (M13). This module only glues
+//! `nuno-refine` and `nuno-wrinkle` to the coarse model and the body proximity.
+
+use nuno_coarse::ClothModel;
+use nuno_mesh::{PolyMesh, Vec3};
+use nuno_proximity::{BodySurface, BodyView, InsideTest, locate};
+use nuno_refine::{
+    BodyProbe, Penetration, PenetrationParams, PenetrationStats, PnSurface, ProbeAnswer, Tessellation,
+    TessellationParams,
+};
+use nuno_wrinkle::{WrinkleParams, WrinkleStats, Wrinkles};
+
+use crate::{FrameStats, SceneError, Stage, timed};
+
+/// Settings of the surface stage.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SurfaceParams {
+    /// Tessellation level and quad split.
+    pub tessellation: TessellationParams,
+    /// Detail penetration avoidance.
+    pub penetration: PenetrationParams,
+    /// Wrinkle constants.
+    pub wrinkle: WrinkleParams,
+}
+
+/// What the surface stage did in one frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SurfaceReport {
+    /// Detail penetration avoidance (M8).
+    pub penetration: PenetrationStats,
+    /// Wrinkle heights (M9–M12).
+    pub wrinkle: WrinkleStats,
+}
+
+/// The body as the surface stage sees it this frame.
+#[derive(Clone, Copy, Debug)]
+pub struct BodyContext<'a> {
+    /// The collision surface.
+    pub surface: &'a BodySurface,
+    /// The body's vertices this frame.
+    pub view: BodyView<'a>,
+    /// Per coarse vertex, its cached nearest body vertex.
+    pub nearest: &'a [u32],
+    /// Which side test classifies points.
+    pub inside_test: InsideTest,
+}
+
+/// Probes the body by short walks from the coarse particles' cached vertices.
+struct WalkProbe<'a> {
+    body: BodyContext<'a>,
+}
+
+impl BodyProbe for WalkProbe<'_> {
+    fn seed(&self, coarse_vertex: u32) -> u32 {
+        self.body.nearest.get(coarse_vertex as usize).copied().unwrap_or(0)
+    }
+
+    fn probe(&mut self, p: Vec3, hint: &mut u32, fresh: u32) -> ProbeAnswer {
+        let (surface, view, test) = (self.body.surface, &self.body.view, self.body.inside_test);
+        let mut c = locate(surface, view, p, *hint, 32, test);
+        if fresh != *hint {
+            let f = locate(surface, view, p, fresh, 32, test);
+            if f.signed_distance.abs() < c.signed_distance.abs() {
+                c = f;
+            }
+        }
+        *hint = c.vertex;
+        ProbeAnswer { signed_distance: c.signed_distance, normal: c.normal }
+    }
+}
+
+/// The visible surface of one garment, rebuilt every frame from its coarse cloth.
+#[derive(Clone, Debug)]
+pub struct GarmentSurface {
+    tess: Tessellation,
+    pn: PnSurface,
+    penetration: Penetration,
+    wrinkles: Wrinkles,
+    params: SurfaceParams,
+    coarse_normals: Vec<Vec3>,
+    stress: Vec<[f32; 6]>,
+    coarse_distance: Vec<f32>,
+    last: SurfaceReport,
+}
+
+impl GarmentSurface {
+    /// The surface over a coarse mesh at rest (its positions give the rest lengths).
+    pub fn new(coarse_rest: &PolyMesh, params: SurfaceParams) -> Result<GarmentSurface, SceneError> {
+        params.penetration.validate().map_err(refine_err)?;
+        params.wrinkle.validate().map_err(|e| SceneError::Parameter(format!("wrinkle: {e}")))?;
+        let tess = Tessellation::new(coarse_rest, params.tessellation).map_err(refine_err)?;
+        let mut coarse_normals = Vec::new();
+        tess.coarse_normals(&coarse_rest.positions, &mut coarse_normals);
+        let mut pn = PnSurface::default();
+        tess.evaluate(&coarse_rest.positions, &coarse_normals, &mut pn).map_err(refine_err)?;
+        let wrinkles = Wrinkles::new(&tess, &pn).map_err(|e| SceneError::Parameter(format!("wrinkle: {e}")))?;
+        Ok(GarmentSurface {
+            penetration: Penetration::new(&tess),
+            wrinkles,
+            params,
+            coarse_normals,
+            stress: Vec::new(),
+            coarse_distance: vec![f32::INFINITY; tess.n_coarse()],
+            last: SurfaceReport::default(),
+            pn,
+            tess,
+        })
+    }
+
+    /// Rebuilds the surface for coarse state `x` of `model`, against `body` if given,
+    /// for a frame of `dt_s`; stage times go into `stats`.
+    pub fn update(
+        &mut self,
+        model: &ClothModel,
+        x: &[Vec3],
+        body: Option<BodyContext<'_>>,
+        dt_s: f32,
+        stats: &mut FrameStats,
+    ) -> Result<SurfaceReport, SceneError> {
+        timed(stats, Stage::Surface, || {
+            self.tess.coarse_normals(x, &mut self.coarse_normals);
+            model.compression_tensors(x, &mut self.stress);
+            self.tess.evaluate(x, &self.coarse_normals, &mut self.pn)
+        })
+        .map_err(refine_err)?;
+        let mut report = SurfaceReport::default();
+        if let Some(body) = body {
+            report.penetration = timed(stats, Stage::Penetration, || {
+                // Coarse distances decide which faces touch: exact near the body, the
+                // (larger) nearest-vertex distance far from it.
+                for (i, d) in self.coarse_distance.iter_mut().enumerate() {
+                    let c = locate(body.surface, &body.view, x[i], body.nearest[i], 0, body.inside_test);
+                    *d = c.signed_distance;
+                }
+                let mut probe = WalkProbe { body };
+                self.penetration.run(&self.tess, &self.pn, &self.coarse_distance, &mut probe, &self.params.penetration)
+            })
+            .map_err(refine_err)?;
+        }
+        let floor = if body.is_some() { self.penetration.floor() } else { &[] };
+        report.wrinkle = timed(stats, Stage::Wrinkle, || {
+            self.wrinkles.step(&self.tess, &self.pn, &self.stress, floor, dt_s, &self.params.wrinkle)
+        })
+        .map_err(|e| SceneError::Parameter(format!("wrinkle: {e}")))?;
+        timed(stats, Stage::Normals, || self.wrinkles.shade(&self.tess, &self.pn, &self.params.wrinkle));
+        self.last = report;
+        Ok(report)
+    }
+
+    /// The detail topology (fixed index buffer, edges, hierarchy).
+    pub fn tessellation(&self) -> &Tessellation {
+        &self.tess
+    }
+
+    /// The fixed detail index buffer.
+    pub fn indices(&self) -> &[[u32; 3]] {
+        self.tess.indices()
+    }
+
+    /// Detail vertex positions this frame (m): PN surface plus wrinkle heights.
+    pub fn positions(&self) -> &[Vec3] {
+        self.wrinkles.positions()
+    }
+
+    /// Shading normals this frame (M13).
+    pub fn normals(&self) -> &[Vec3] {
+        self.wrinkles.normals()
+    }
+
+    /// The PN base surface this frame (`P_smoothed` and `n_i`).
+    pub fn pn(&self) -> &PnSurface {
+        &self.pn
+    }
+
+    /// Wrinkle heights (m).
+    pub fn heights(&self) -> &[f32] {
+        self.wrinkles.heights()
+    }
+
+    /// The wrinkle state (forces, deficits of the last step).
+    pub fn wrinkles(&self) -> &Wrinkles {
+        &self.wrinkles
+    }
+
+    /// The penetration floors of the last frame (m).
+    pub fn floors(&self) -> &[f32] {
+        self.penetration.floor()
+    }
+
+    /// What the last update did.
+    pub fn last_report(&self) -> SurfaceReport {
+        self.last
+    }
+
+    /// The settings.
+    pub fn params(&self) -> &SurfaceParams {
+        &self.params
+    }
+}
+
+fn refine_err(e: nuno_refine::RefineError) -> SceneError {
+    SceneError::Parameter(format!("surface: {e}"))
+}

@@ -1,0 +1,140 @@
+//! The surface stage on real data (issue 5, scene 4): the long skirt, the pants and the
+//! blouse on the female body, driven by CMU 02_01 (walk) and 05_06 (dance).
+//!
+//! Every other frame the exact oracle measures how deep the *detail* vertices are
+//! inside the body parts the garment collides with; every frame: no NaN, the largest
+//! wrinkle height, the surface length along compressed coarse edges against the
+//! cloth's rest length, and flicker (mean change of the shading normal, in degrees,
+//! where the coarse cloth is still). Figures go to
+//! `target/test-output/surface_real/report.txt` and docs/surface.md.
+
+use std::fmt::Write as _;
+
+use nuno::body::bvh::Bvh;
+use nuno::mesh::LengthUnit;
+use nuno::mesh::Vec3;
+use nuno::mesh::obj::{ObjReadOptions, read_obj};
+use nuno::{GarmentSpec, MotionSource, Scene, SceneParams};
+use nuno_testkit::shared_data;
+
+#[derive(Debug, Default)]
+struct Outcome {
+    frames: usize,
+    detail_vertices: usize,
+    worst_depth_mm: f32,
+    frames_deeper_2mm: usize,
+    coarse_worst_depth_mm: f32,
+    max_height_mm: f32,
+    compressed_edges: usize,
+    compressed_within_5pct: usize,
+    flicker_deg: (f64, usize),
+    tested_fraction: (usize, usize),
+}
+
+fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
+    let body = nuno::assets::default_body().expect("embedded body");
+    let c = Bvh::read(&shared_data(clip)).expect("parses").to_clip(Default::default()).expect("converts");
+    let path = shared_data(&format!("garments/makehuman-on-female/{garment}"));
+    let (g, _) = read_obj(&path, ObjReadOptions { unit: LengthUnit::Decimetre }).expect("loads");
+    let params = SceneParams::default();
+    let frames = ((seconds + f64::from(params.blend_in_s)) * 60.0) as usize;
+    let mut scene =
+        Scene::new(body, MotionSource::Retargeted(c, Default::default()), vec![GarmentSpec::new(garment, g)], params)
+            .expect("builds");
+    let mut o = Outcome { frames, ..Default::default() };
+    let mut last_normals: Vec<Vec3> = Vec::new();
+    let mut last_coarse: Vec<Vec3> = Vec::new();
+    let mut chain = Vec::new();
+    for f in 0..frames {
+        scene.step(1.0 / 60.0).unwrap_or_else(|e| panic!("{clip} {garment} frame {f}: {e}"));
+        let gm = &scene.garments()[0];
+        let ds = gm.detail_surface().expect("surface on by default");
+        let tess = ds.tessellation();
+        o.detail_vertices = tess.n_detail();
+        let pos = ds.positions().to_vec();
+        assert!(
+            pos.iter().chain(ds.normals()).all(|p| p.iter().all(|c| c.is_finite())),
+            "{clip} {garment} frame {f}: non-finite detail surface"
+        );
+        let r = gm.surface_report;
+        o.max_height_mm = o.max_height_mm.max(1e3 * r.wrinkle.max_height_m);
+        o.tested_fraction.0 += r.penetration.vertices_tested;
+        o.tested_fraction.1 += r.penetration.vertices;
+        // Length along compressed coarse edges (coarse chord 3% or more under rest).
+        let x = gm.positions().to_vec();
+        let rest = ds.wrinkles().edge_rest_lengths();
+        for (e, &[a, b]) in tess.edges().iter().enumerate() {
+            if tess.is_diagonal(e) || (x[a as usize] - x[b as usize]).norm() > 0.97 * rest[e] {
+                continue;
+            }
+            tess.edge_chain(e, &mut chain);
+            let len: f32 = chain.windows(2).map(|w| (pos[w[1] as usize] - pos[w[0] as usize]).norm()).sum();
+            o.compressed_edges += 1;
+            o.compressed_within_5pct += usize::from((len - rest[e]).abs() <= 0.05 * rest[e]);
+        }
+        // Flicker where the coarse cloth is still (corners moved < 1 mm this frame).
+        if !last_normals.is_empty() {
+            for (t, tri) in tess.triangles().iter().enumerate() {
+                if tri.iter().any(|&v| (x[v as usize] - last_coarse[v as usize]).norm() > 1e-3) {
+                    continue;
+                }
+                for &d in tess.triangle_grid(t) {
+                    let (n0, n1) = (last_normals[d as usize], ds.normals()[d as usize]);
+                    o.flicker_deg.0 += f64::from(n0.dot(&n1).clamp(-1.0, 1.0).acos().to_degrees());
+                    o.flicker_deg.1 += 1;
+                }
+            }
+        }
+        last_normals = ds.normals().to_vec();
+        last_coarse = x;
+        if f % 2 == 1 {
+            let oracle = scene.region_oracle(0);
+            let depth = pos
+                .iter()
+                .map(|&p| {
+                    let a = oracle.query(p);
+                    if a.inside { a.distance } else { 0.0 }
+                })
+                .fold(0.0f32, f32::max);
+            o.worst_depth_mm = o.worst_depth_mm.max(1e3 * depth);
+            o.frames_deeper_2mm += usize::from(depth > 0.002);
+            let coarse = scene.penetration(0).into_iter().fold(0.0f32, f32::max);
+            o.coarse_worst_depth_mm = o.coarse_worst_depth_mm.max(1e3 * coarse);
+        }
+    }
+    o
+}
+
+#[test]
+fn detail_surfaces_on_real_motion() {
+    let dir = nuno_testkit::scratch_dir("surface_real");
+    let mut report = String::new();
+    let cases: &[(&str, &str, f64)] = &[
+        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0),
+        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0),
+        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 2.0),
+        ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0),
+        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0),
+    ];
+    for &(clip, garment, seconds) in cases {
+        let o = run(clip, garment, seconds);
+        let line = format!(
+            "{clip} {garment}: {} frames, {} detail vertices; deepest detail vertex {:.1} mm ({} checked frames deeper than 2 mm; coarse particles {:.1} mm); max height {:.1} mm; {:.1}% of {} compressed coarse-edge samples within 5% of rest length; flicker {:.3} deg mean normal change in still regions; {:.1}% of detail vertices probed per frame",
+            o.frames,
+            o.detail_vertices,
+            o.worst_depth_mm,
+            o.frames_deeper_2mm,
+            o.coarse_worst_depth_mm,
+            o.max_height_mm,
+            100.0 * o.compressed_within_5pct as f64 / o.compressed_edges.max(1) as f64,
+            o.compressed_edges,
+            o.flicker_deg.0 / o.flicker_deg.1.max(1) as f64,
+            100.0 * o.tested_fraction.0 as f64 / o.tested_fraction.1.max(1) as f64,
+        );
+        eprintln!("{line}");
+        let _ = writeln!(report, "{line}");
+        assert!(o.max_height_mm < 50.0, "heights bounded: {line}");
+    }
+    std::fs::write(dir.join("report.txt"), report).expect("writable");
+}

@@ -1,0 +1,240 @@
+//! The canonical wrinkle scenes of `testdata/scenes/wrinkle_canonical.json`: a strip
+//! compressed and stretched, a tube bent like an elbow, and the paper's eq. 11 failure.
+//! They settle method.md's open sign convention (M9) and the pinning of coarse
+//! vertices by measurement.
+
+use nuno::coarse::{ClothModel, Material, System};
+use nuno::mesh::{PolyMesh, Topology, Vec3, shapes};
+use nuno::wrinkle::WrinkleParams;
+use nuno::{FrameStats, GarmentSurface, SurfaceParams};
+use nuno_testkit::testdata;
+use serde_json::Value;
+
+fn scenes() -> Value {
+    let path = testdata("scenes/wrinkle_canonical.json");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or_else(|| panic!("scene field {key} missing"))
+}
+
+/// The one check of these scenes: run the surface stage `frames` times over a fixed
+/// coarse state and return the surface, asserting nothing is ever non-finite.
+fn check(mesh: &PolyMesh, material: &Material, x: &[Vec3], frames: usize, wrinkle: WrinkleParams) -> GarmentSurface {
+    let topo = Topology::new(mesh).expect("topology");
+    let model = ClothModel::from_mesh(mesh, &topo, material).expect("model");
+    let params = SurfaceParams { wrinkle, ..Default::default() };
+    let mut s = GarmentSurface::new(mesh, params).expect("surface");
+    let dt = num(&scenes(), "frame_s") as f32;
+    let mut stats = FrameStats::default();
+    for f in 0..frames {
+        s.update(&model, x, None, dt, &mut stats).expect("update");
+        assert!(
+            s.positions().iter().chain(s.normals()).all(|p| p.iter().all(|c| c.is_finite())),
+            "non-finite surface at frame {f}"
+        );
+    }
+    s
+}
+
+fn strip() -> (PolyMesh, Value) {
+    let sc = scenes();
+    let st = sc["strip"].clone();
+    let mesh = shapes::grid(
+        num(&st, "quads_along") as u32,
+        num(&st, "quads_across") as u32,
+        num(&st, "length_m") as f32,
+        num(&st, "width_m") as f32,
+        0.0,
+    );
+    (mesh, st)
+}
+
+/// Scale the strip along X about its centre.
+fn scaled(mesh: &PolyMesh, s: f32) -> Vec<Vec3> {
+    mesh.positions.iter().map(|p| Vec3::new(p.x * s, p.y, p.z)).collect()
+}
+
+/// Detail arc length along the strip's centre line (the coarse row at z = 0).
+fn centre_arc(mesh: &PolyMesh, surface: &GarmentSurface, positions: &[Vec3]) -> f32 {
+    let tess = surface.tessellation();
+    let mut chain = Vec::new();
+    let mut total = 0.0;
+    for (e, &[a, b]) in tess.edges().iter().enumerate() {
+        let (pa, pb) = (mesh.positions[a as usize], mesh.positions[b as usize]);
+        if pa.z.abs() < 1e-6 && pb.z.abs() < 1e-6 && !tess.is_diagonal(e) {
+            tess.edge_chain(e, &mut chain);
+            total +=
+                chain.windows(2).map(|w| (positions[w[1] as usize] - positions[w[0] as usize]).norm()).sum::<f32>();
+        }
+    }
+    total
+}
+
+#[test]
+fn compressed_strip_wrinkles_in_the_middle_and_keeps_its_length() {
+    let (mesh, st) = strip();
+    let rest = num(&st, "length_m") as f32;
+    let x = scaled(&mesh, num(&st, "compressed_scale") as f32);
+    let s = check(&mesh, &Material::default(), &x, num(&st, "frames") as usize, WrinkleParams::default());
+    let coarse_arc = centre_arc(&mesh, &s, &x_on_detail(&s));
+    let detail_arc = centre_arc(&mesh, &s, s.positions());
+    let w = s.wrinkles();
+    let tess = s.tessellation();
+    println!(
+        "compressed strip: coarse centre line {coarse_arc:.4} m, detail {detail_arc:.4} m, rest {rest} m; max h {:.2} mm",
+        1e3 * s.heights().iter().cloned().fold(0.0, f32::max)
+    );
+    // The sign convention: pushed everywhere in the middle half of the strip.
+    for d in 0..tess.n_detail() {
+        let p = s.pn().positions[d];
+        if p.x.abs() < 0.25 * rest && p.z.abs() < 0.01 {
+            assert!(w.vertical_forces()[d] > 0.0, "vf {} <= 0 at {p:?}", w.vertical_forces()[d]);
+        }
+    }
+    assert!((coarse_arc - 0.8 * rest).abs() < 1e-3, "the coarse strip is 20% short");
+    let tol = num(&st, "arc_length_tolerance") as f32;
+    assert!((detail_arc - rest).abs() < tol * rest, "detail arc {detail_arc} vs rest {rest}");
+    // Wrinkles rise between the coarse particles, which stay on the cloth.
+    assert!(s.heights()[..tess.n_coarse()].iter().all(|&h| h == 0.0));
+    let middle_max = (0..tess.n_detail())
+        .filter(|&d| s.pn().positions[d].x.abs() < 0.1 * rest)
+        .map(|d| s.heights()[d])
+        .fold(0.0f32, f32::max);
+    assert!(middle_max > 0.005, "wrinkles in the middle: max h {middle_max}");
+    // A fold is never taller than half the cloth between the particles holding it.
+    let cell = rest / num(&st, "quads_along") as f32;
+    assert!(s.heights().iter().all(|&h| h < 0.5 * cell), "heights bounded by half a coarse edge");
+}
+
+/// The PN base points (no wrinkles), for the coarse arc.
+fn x_on_detail(s: &GarmentSurface) -> Vec<Vec3> {
+    s.pn().positions.clone()
+}
+
+#[test]
+fn stretched_strip_stays_flat() {
+    let (mesh, st) = strip();
+    let x = scaled(&mesh, num(&st, "stretched_scale") as f32);
+    let s = check(&mesh, &Material::default(), &x, 60, WrinkleParams::default());
+    assert!(s.heights().iter().all(|&h| h == 0.0), "h must be 0 everywhere on a stretched strip");
+    let vf = s.wrinkles().vertical_forces();
+    assert!(vf.iter().all(|&f| f <= 0.0), "pulled everywhere: max vf {}", vf.iter().cloned().fold(f32::MIN, f32::max));
+}
+
+#[test]
+fn net_particle_forces_cannot_carry_uniform_compression() {
+    // Why the compression tensor and not each particle's net elastic force: under
+    // uniform compression, interior particles are in equilibrium.
+    let (mesh, st) = strip();
+    let x = scaled(&mesh, num(&st, "compressed_scale") as f32);
+    let topo = Topology::new(&mesh).expect("topology");
+    let model = ClothModel::from_mesh(&mesh, &topo, &Material::default()).expect("model");
+    let sys = System { model: &model, gravity: Vec3::zeros(), wind: Vec3::zeros(), friction: 0.0, contacts: &[] };
+    let v = vec![Vec3::zeros(); x.len()];
+    let mut f = vec![Vec3::zeros(); x.len()];
+    sys.forces(&x, &v, 1e-3, &mut f);
+    let mut stress = Vec::new();
+    model.compression_tensors(&x, &mut stress);
+    // Two particles in from each end: the bending springs (which skip a particle) are
+    // then balanced too.
+    let spacing = num(&st, "length_m") as f32 * 0.8 / num(&st, "quads_along") as f32;
+    let half = num(&st, "length_m") as f32 * 0.8 / 2.0;
+    for (i, p) in x.iter().enumerate() {
+        if p.x.abs() < half - 1.5 * spacing && p.z.abs() < 1e-6 {
+            let push = stress[i][0];
+            assert!(push > 0.0, "the tensor sees the push along X");
+            assert!(f[i].norm() < 1e-3 * push, "interior particle {i}: net force {} vs push {push}", f[i].norm());
+        }
+    }
+}
+
+#[test]
+fn unpinned_coarse_vertices_only_lift_the_strip() {
+    // Without pinning, a flat strip under uniform compression rises as a whole: the
+    // surface gains almost no length, so pinning (the surface passes through the
+    // particles, M7) is what lets wrinkles form between them.
+    let (mesh, st) = strip();
+    let rest = num(&st, "length_m") as f32;
+    let x = scaled(&mesh, num(&st, "compressed_scale") as f32);
+    let frames = num(&st, "frames") as usize;
+    let pinned = check(&mesh, &Material::default(), &x, frames, WrinkleParams::default());
+    let free =
+        check(&mesh, &Material::default(), &x, frames, WrinkleParams { pin_coarse: false, ..Default::default() });
+    let (a, b) = (centre_arc(&mesh, &pinned, pinned.positions()), centre_arc(&mesh, &free, free.positions()));
+    println!("pinned arc {a:.4} m, unpinned {b:.4} m (rest {rest})");
+    let tol = num(&st, "arc_length_tolerance") as f32 * rest;
+    assert!((rest - a).abs() < tol && rest - b > tol, "pinned {a} must reach rest {rest}, unpinned {b} must not");
+}
+
+#[test]
+fn elbow_wrinkles_on_the_inner_side_only() {
+    let sc = scenes();
+    let el = &sc["elbow"];
+    let (r, len) = (num(el, "radius_m") as f32, num(el, "length_m") as f32);
+    let mesh = shapes::tube(num(el, "quads_around") as u32, num(el, "quads_along") as u32, r, len);
+    // Bend the tube (axis along +X) in the X-Y plane about a centre at y = +R: the
+    // side towards +Y (inner) shortens, the side towards -Y (outer) lengthens.
+    let angle = (num(el, "bend_deg") as f32).to_radians();
+    let big_r = len / angle;
+    let x: Vec<Vec3> = mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let rr = big_r - p.y;
+            let phi = p.x / big_r;
+            Vec3::new(rr * phi.sin(), big_r - rr * phi.cos(), p.z)
+        })
+        .collect();
+    let s = check(&mesh, &Material::default(), &x, num(el, "frames") as usize, WrinkleParams::default());
+    let tess = s.tessellation();
+    // Which side a detail vertex is on: its rest position's y (the tube is centred on y = 0).
+    let rest_surface = GarmentSurface::new(&mesh, SurfaceParams::default()).expect("rest");
+    let side_y = &rest_surface.pn().positions;
+    let (mut inner_raised, mut inner, mut outer_max) = (0usize, 0usize, 0.0f32);
+    for d in 0..tess.n_detail() {
+        let h = s.heights()[d];
+        if side_y[d].y > 0.3 * r {
+            inner += 1;
+            if h > 5e-4 {
+                inner_raised += 1;
+            }
+        } else if side_y[d].y < -0.5 * r {
+            outer_max = outer_max.max(h);
+        }
+    }
+    println!("elbow: {inner_raised} of {inner} inner vertices raised; outer max h {outer_max}");
+    assert!(outer_max < 1e-4, "no wrinkles on the stretched outer side: {outer_max} m");
+    assert!(inner_raised * 2 > inner, "most of the inner side wrinkles: {inner_raised}/{inner}");
+}
+
+#[test]
+fn equation_12_keeps_small_forces_bounded() {
+    let sc = scenes();
+    let (mesh, st) = strip();
+    let weak = &sc["weak_strip"];
+    let material = Material {
+        compress_n_per_m: num(weak, "compress_n_per_m") as f32,
+        shear_n_per_m: num(weak, "shear_n_per_m") as f32,
+        ..Default::default()
+    };
+    let x = scaled(&mesh, num(&st, "compressed_scale") as f32);
+    let frames = num(weak, "frames") as usize;
+    let mut worst = [0.0f32; 2];
+    for (k, limit) in [false, true].into_iter().enumerate() {
+        let params = WrinkleParams { limit_by_force: limit, ..Default::default() };
+        let topo = Topology::new(&mesh).expect("topology");
+        let model = ClothModel::from_mesh(&mesh, &topo, &material).expect("model");
+        let mut s = GarmentSurface::new(&mesh, SurfaceParams { wrinkle: params, ..Default::default() }).expect("s");
+        let mut stats = FrameStats::default();
+        for _ in 0..frames {
+            let r = s.update(&model, &x, None, 1.0 / 60.0, &mut stats).expect("update");
+            worst[k] = worst[k].max(r.wrinkle.max_step_m);
+        }
+    }
+    println!("largest height step per frame: eq. 11 alone {:.3} m, with eq. 12 {:.6} m", worst[0], worst[1]);
+    assert!(worst[0] > 0.05, "eq. 11 alone proposes steps of many centimetres: {}", worst[0]);
+    assert!(worst[1] < 1e-4, "eq. 12 keeps each step tiny: {}", worst[1]);
+}
