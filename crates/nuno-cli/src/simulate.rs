@@ -36,6 +36,13 @@ pub(crate) struct SimulateArgs {
     /// Carry particles with the body (M6): none, contact or all.
     #[arg(long, default_value = "none")]
     follow: String,
+    /// Which garment meshes to write per frame: coarse (the simulated cage), detail
+    /// (the PN surface with wrinkles and shading normals) or both.
+    #[arg(long, default_value = "both")]
+    write: String,
+    /// Simulate the coarse cloth only (no surface stage).
+    #[arg(long)]
+    coarse_only: bool,
 }
 
 fn load_garment(path: &Path, units: &str) -> anyhow::Result<PolyMesh> {
@@ -67,24 +74,36 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         "all" => FollowPolicy::All,
         f => bail!("--follow {f:?}: use none, contact or all"),
     };
+    let (write_coarse, write_detail) = match args.write.as_str() {
+        "coarse" => (true, false),
+        "detail" => (false, true),
+        "both" => (true, true),
+        w => bail!("--write {w:?}: use coarse, detail or both"),
+    };
+    if args.coarse_only && args.write == "detail" {
+        bail!("--write detail needs the surface stage; drop --coarse-only");
+    }
     let mut specs = Vec::new();
     for g in &args.garments {
         let name = g.file_stem().map_or_else(|| g.display().to_string(), |s| s.to_string_lossy().into_owned());
-        specs.push(GarmentSpec::new(
-            name,
-            load_garment(g, &args.units).with_context(|| format!("loading {}", g.display()))?,
-        ));
+        let mut spec =
+            GarmentSpec::new(name, load_garment(g, &args.units).with_context(|| format!("loading {}", g.display()))?);
+        if args.coarse_only {
+            spec.surface = None;
+        }
+        specs.push(spec);
     }
     let params = SceneParams { follow, ..Default::default() };
     let seconds = args.seconds.unwrap_or(clip.duration_s()) + f64::from(params.blend_in_s);
     let mut scene = Scene::new(body, MotionSource::Retargeted(clip, Default::default()), specs, params)?;
     for g in scene.garments() {
         eprintln!(
-            "{}: {} garment vertices → {} particles ({} attached); collides with {} joints",
+            "{}: {} garment vertices → {} particles ({} attached) → {} detail vertices; collides with {} joints",
             g.name,
             g.detail.n_vertices(),
             g.positions().len(),
             g.attached.len(),
+            g.detail_surface().map_or(0, |d| d.positions().len()),
             g.collision_joints.len()
         );
     }
@@ -99,9 +118,15 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             body_mesh.positions.copy_from_slice(scene.body_positions());
             write_obj_file(&args.out.join(format!("body_{k:05}.obj")), &body_mesh, ObjWriteOptions::default())?;
             for (gi, g) in scene.garments().iter().enumerate() {
-                let mut coarse = g.cage.mesh.clone();
-                coarse.positions.copy_from_slice(g.positions());
-                write_obj_file(&args.out.join(format!("coarse{gi}_{k:05}.obj")), &coarse, ObjWriteOptions::default())?;
+                if write_coarse {
+                    let mut coarse = g.cage.mesh.clone();
+                    coarse.positions.copy_from_slice(g.positions());
+                    let path = args.out.join(format!("coarse{gi}_{k:05}.obj"));
+                    write_obj_file(&path, &coarse, ObjWriteOptions::default())?;
+                }
+                if let (true, Some(ds)) = (write_detail, g.detail_surface()) {
+                    ds.write_obj(&args.out.join(format!("detail{gi}_{k:05}.obj")))?;
+                }
             }
             stats.add(nuno::Stage::Export, start.elapsed().as_secs_f64());
         }

@@ -3,6 +3,7 @@
 //! stays a tiny debug build.
 
 mod stability;
+mod surface;
 
 use std::path::PathBuf;
 
@@ -26,10 +27,21 @@ enum Command {
         #[arg(long)]
         quick: bool,
     },
+    /// Detail penetration avoidance: probed vertices, cost and misses per touch
+    /// setting on real motion (needs the shared data).
+    Surface {
+        /// Output folder.
+        #[arg(long, default_value = "docs/surface")]
+        out: PathBuf,
+        /// Seconds of the clip after the blend-in.
+        #[arg(long, default_value_t = 2.0)]
+        seconds: f64,
+    },
 }
 
 fn main() -> anyhow::Result<()> {
     match Args::parse().command {
         Command::Stability { out, quick } => stability::run(&out, quick),
+        Command::Surface { out, seconds } => surface::run(&out, seconds),
     }
 }

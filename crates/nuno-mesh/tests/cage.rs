@@ -92,7 +92,7 @@ fn cages_meet_their_targets_and_keep_boundaries() {
         let cl = cage.cloth_lengths(&g, &ct);
         let mut ratios: Vec<f32> = cl.iter().zip(&lens).map(|(&c, &l)| c / l).collect();
         assert!(
-            ratios.iter().all(|&r| r >= 1.0 - 1e-5 && r < 3.0),
+            ratios.iter().all(|&r| (1.0 - 1e-5..3.0).contains(&r)),
             "{name}: a cloth length below its chord or beyond 3×"
         );
         ratios.sort_by(f32::total_cmp);

@@ -245,9 +245,8 @@ impl NearestCache {
             let p = points[i];
             let current = (self.nearest[i], (view.position(self.nearest[i]) - p).norm_squared());
             let mut found = self.landmark_walks(surface, view, p);
-            found.push(current);
+            found[2] = current;
             found.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-            found.dedup_by_key(|x| x.0);
             let best = found[0];
             if best.0 != current.0 {
                 self.stats.landmark_fixes += 1;
@@ -255,12 +254,14 @@ impl NearestCache {
             self.nearest[i] = best.0;
             self.last_distance[i] = best.1.sqrt();
             // The runner-up (another basin, if any) becomes the alternate hypothesis.
-            self.alternate[i] = found.get(1).map_or(best.0, |x| x.0);
+            self.alternate[i] = found[1..].iter().find(|x| x.0 != best.0 && x.0 != u32::MAX).map_or(best.0, |x| x.0);
         }
     }
 
-    /// Walks from the two landmarks nearest `p`; their ends (vertex, squared distance).
-    fn landmark_walks(&mut self, surface: &BodySurface, view: &BodyView<'_>, p: Vec3) -> Vec<(u32, f32)> {
+    /// Walks from the two landmarks nearest `p`; their ends (vertex, squared distance)
+    /// in the first two slots (`u32::MAX` and infinity where there is no landmark), the
+    /// third free for the caller. A fixed array: this runs for many points per frame.
+    fn landmark_walks(&mut self, surface: &BodySurface, view: &BodyView<'_>, p: Vec3) -> [(u32, f32); 3] {
         if self.landmark_positions.len() != surface.landmarks().len() || self.landmark_blend != Some(view.blend) {
             self.landmark_positions.clear();
             self.landmark_positions.extend(surface.landmarks().iter().map(|&l| view.position(l)));
@@ -276,12 +277,12 @@ impl NearestCache {
                 b = (l, d);
             }
         }
-        let mut ends = Vec::with_capacity(3);
-        for start in [a.0, b.0] {
+        let mut ends = [(u32::MAX, f32::INFINITY); 3];
+        for (k, start) in [a.0, b.0].into_iter().enumerate() {
             if start != u32::MAX {
                 let (v, d2, steps) = walk(surface, view, p, start, self.params.max_walk_steps);
                 self.stats.walk_steps += u64::from(steps);
-                ends.push((v, d2));
+                ends[k] = (v, d2);
             }
         }
         ends
@@ -289,7 +290,7 @@ impl NearestCache {
 
     /// The better end of the two landmark walks.
     fn landmark_walk(&mut self, surface: &BodySurface, view: &BodyView<'_>, p: Vec3) -> Option<(u32, f32)> {
-        self.landmark_walks(surface, view, p).into_iter().min_by(|a, b| a.1.total_cmp(&b.1))
+        self.landmark_walks(surface, view, p).into_iter().filter(|e| e.0 != u32::MAX).min_by(|a, b| a.1.total_cmp(&b.1))
     }
 
     /// The corner of the oracle's closest triangle nearest the oracle's closest point
@@ -323,6 +324,14 @@ impl NearestCache {
     pub fn query(&self, surface: &BodySurface, view: &BodyView<'_>, i: usize, p: Vec3) -> Contact {
         classify(surface, view, p, self.nearest[i], self.params.inside_test)
     }
+}
+
+/// The body vertex a downhill walk from `start` ends at for point `p` (at most
+/// `max_steps` steps), and its squared distance to `p`.
+pub fn walk_from(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, start: u32, max_steps: u32) -> (u32, f32) {
+    let start = start.min(surface.n_vertices().saturating_sub(1) as u32);
+    let (v, d2, _) = walk(surface, view, p, start, max_steps);
+    (v, d2)
 }
 
 /// One point's contact found by a downhill walk from body vertex `start` (at most

@@ -35,14 +35,18 @@ pub struct PenetrationParams {
     /// surface may sit closer than the coarse particles (kept 4 mm out by the scene)
     /// but never inside.
     pub margin_m: f32,
-    /// A coarse vertex closer to the body than this "touches" (m). Default 0.01: the
-    /// coarse collision margin plus what a PN patch bulges towards the body between
-    /// its corners on a garment-sized cage.
+    /// A coarse vertex closer to the body than this "touches" (m). Default 0.005: just
+    /// over the scene's coarse collision margin (4 mm), so every particle resting on
+    /// the body touches.
     pub touch_m: f32,
     /// Extra touch distance per unit cell size at a hierarchy level (a cell of stride
-    /// `s` on a triangle with longest edge `ℓ` adds `cell_slack · ℓ · s / n`).
-    /// Default 0.5: a surface between touching corners can reach the body within half
-    /// a cell.
+    /// `s` on a triangle with longest edge `ℓ` adds `cell_slack · ℓ · s / n`), for a
+    /// patch that bulges towards the body between corners that do not touch. Default
+    /// 0.25. Measured on the skirt and pants in a walk (`nuno-eval surface`,
+    /// docs/surface.md): from slack 0 to testing every vertex, the vertices left inside
+    /// do not change (they are where the PN normal points into the body, which no
+    /// raise along it can fix) while the cost grows 4×; 0.25 keeps a margin for
+    /// coarser cages than the shared garments'.
     pub cell_slack: f32,
     /// Newton-like raises per penetrating vertex. Default 3 (one is exact on a flat
     /// body; curvature needs a second).
@@ -57,7 +61,7 @@ pub struct PenetrationParams {
 
 impl Default for PenetrationParams {
     fn default() -> Self {
-        PenetrationParams { margin_m: 0.002, touch_m: 0.01, cell_slack: 0.5, iterations: 3, max_raise_m: 0.03 }
+        PenetrationParams { margin_m: 0.002, touch_m: 0.005, cell_slack: 0.25, iterations: 3, max_raise_m: 0.03 }
     }
 }
 

@@ -186,6 +186,11 @@ impl TryOnDemo {
                         let p = frame_path(dir, &format!("coarse{gi}"), k);
                         write_obj_file(&p, &coarse, ObjWriteOptions::default())?;
                         files.push(p);
+                        if let Some(ds) = g.detail_surface() {
+                            let p = frame_path(dir, &format!("detail{gi}"), k);
+                            ds.write_obj(&p)?;
+                            files.push(p);
+                        }
                     }
                     Ok(())
                 })?;

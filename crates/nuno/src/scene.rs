@@ -194,6 +194,8 @@ pub struct Garment {
     longest_edge: f32,
     scratch: Vec<Vec3>,
     detail_surface: Option<GarmentSurface>,
+    follow_weight: Vec<f32>,
+    kinematic: Vec<bool>,
     /// What the surface stage did in the last frame.
     pub surface_report: SurfaceReport,
 }
@@ -401,21 +403,22 @@ impl Scene {
                         if rough > 0.02 { rough } else { g.cache.query(surface, &start_view, i, x[i]).signed_distance };
                 }
             });
-            let follow_weight: Vec<f32> = g.anchors.iter().map(|a| params.follow.weight(a.distance())).collect();
-            let kinematic: Vec<bool> =
-                (0..g.cloth.model().n_particles()).map(|i| g.cloth.model().is_kinematic(i)).collect();
+            g.follow_weight.clear();
+            g.follow_weight.extend(g.anchors.iter().map(|a| params.follow.weight(a.distance())));
+            g.kinematic.clear();
+            g.kinematic.extend((0..g.cloth.model().n_particles()).map(|i| g.cloth.model().is_kinematic(i)));
             let mut hook = BodyHook {
                 before: &mut g.scratch,
                 surface,
                 view: start_view,
                 anchors: &g.anchors,
-                follow_weight: &follow_weight,
+                follow_weight: &g.follow_weight,
                 frame_start_s: g.cloth.time_s(),
                 body_travel,
                 follow_s: 0.0,
                 cache: &mut g.cache,
                 attached: &g.attached,
-                kinematic: &kinematic,
+                kinematic: &g.kinematic,
                 bound: &mut g.distance_bound,
                 margin: params.collision_margin_m,
                 dt_frame: dt_s,
@@ -635,6 +638,8 @@ fn build_garment(
         longest_edge,
         scratch: Vec::with_capacity(n),
         detail_surface,
+        follow_weight: Vec::with_capacity(n),
+        kinematic: Vec::with_capacity(n),
         surface_report: SurfaceReport::default(),
     })
 }

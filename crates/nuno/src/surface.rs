@@ -4,8 +4,8 @@
 //! `nuno-refine` and `nuno-wrinkle` to the coarse model and the body proximity.
 
 use nuno_coarse::ClothModel;
-use nuno_mesh::{PolyMesh, Vec3};
-use nuno_proximity::{BodySurface, BodyView, InsideTest, locate};
+use nuno_mesh::{Face, PolyMesh, Vec3};
+use nuno_proximity::{BodySurface, BodyView, InsideTest, locate, walk_from};
 use nuno_refine::{
     BodyProbe, Penetration, PenetrationParams, PenetrationStats, PnSurface, ProbeAnswer, Tessellation,
     TessellationParams,
@@ -59,13 +59,15 @@ impl BodyProbe for WalkProbe<'_> {
 
     fn probe(&mut self, p: Vec3, hint: &mut u32, fresh: u32) -> ProbeAnswer {
         let (surface, view, test) = (self.body.surface, &self.body.view, self.body.inside_test);
-        let mut c = locate(surface, view, p, *hint, 32, test);
+        // Walk from both starts, classify only the nearer end (the costly part).
+        let (mut v, d2) = walk_from(surface, view, p, *hint, 32);
         if fresh != *hint {
-            let f = locate(surface, view, p, fresh, 32, test);
-            if f.signed_distance.abs() < c.signed_distance.abs() {
-                c = f;
+            let (vf, df2) = walk_from(surface, view, p, fresh, 32);
+            if df2 < d2 {
+                v = vf;
             }
         }
+        let c = locate(surface, view, p, v, 0, test);
         *hint = c.vertex;
         ProbeAnswer { signed_distance: c.signed_distance, normal: c.normal }
     }
@@ -197,6 +199,17 @@ impl GarmentSurface {
     /// The settings.
     pub fn params(&self) -> &SurfaceParams {
         &self.params
+    }
+
+    /// This frame's detail surface as a triangle mesh (allocates; for export).
+    pub fn detail_mesh(&self) -> PolyMesh {
+        PolyMesh::new(self.positions().to_vec(), self.indices().iter().map(|&t| Face::Tri(t)).collect())
+    }
+
+    /// Writes this frame's detail surface, with its shading normals, as OBJ.
+    pub fn write_obj(&self, path: &std::path::Path) -> Result<(), nuno_mesh::MeshError> {
+        let opts = nuno_mesh::obj::ObjWriteOptions { normals: Some(self.normals()), ..Default::default() };
+        nuno_mesh::obj::write_obj_file(path, &self.detail_mesh(), opts)
     }
 }
 

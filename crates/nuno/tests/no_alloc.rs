@@ -1,0 +1,27 @@
+//! A scene frame (body, proximity, coarse substeps, collision, the surface stage)
+//! allocates nothing after warm-up, counted with a global allocator.
+
+use nuno::{CageChoice, GarmentSpec, MotionSource, Scene, SceneParams};
+use nuno_testkit::{CountingAllocator, allocations};
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+#[test]
+fn scene_frames_allocate_nothing_after_warm_up() {
+    let body = nuno::assets::default_body().expect("embedded body");
+    let motion = nuno::motion::sway(&body).expect("sway");
+    let mut spec = GarmentSpec::new("long skirt", nuno::assets::default_garment().expect("skirt"));
+    spec.cage = CageChoice::Vertices(200);
+    let params = SceneParams { playback: nuno::body::motion::Playback::Loop, ..Default::default() };
+    let mut scene = Scene::new(body, MotionSource::Direct(motion), vec![spec], params).expect("scene");
+    for _ in 0..30 {
+        scene.step(1.0 / 60.0).expect("step");
+    }
+    let before = allocations();
+    for _ in 0..30 {
+        scene.step(1.0 / 60.0).expect("step");
+    }
+    let n = allocations() - before;
+    assert_eq!(n, 0, "{n} allocations in 30 frames");
+}
