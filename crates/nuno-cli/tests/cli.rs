@@ -50,3 +50,49 @@ fn demo_runs_without_data() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("10 frames"));
 }
+
+#[test]
+fn simulate_writes_coarse_and_detail_frames_and_render_draws_them() {
+    let out = nuno_testkit::scratch_dir("cli-simulate");
+    let skirt = nuno_testkit::shared_data("garments/makehuman-on-female/skirt_pencil_on_female.obj");
+    let clip = nuno_testkit::shared_data("mocap/cmu-mb/02_01.bvh");
+    let o = nuno()
+        .args(["simulate", "--garment"])
+        .arg(&skirt)
+        .arg("--clip")
+        .arg(&clip)
+        .args(["--seconds", "0.0", "--every", "30", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("penetration") && stdout.contains("wrinkle"), "per-stage table: {stdout}");
+    let detail = out.join("detail0_00030.obj");
+    let text = std::fs::read_to_string(&detail).expect("detail frame written");
+    assert!(text.lines().any(|l| l.starts_with("vn ")), "detail OBJ carries shading normals");
+    let (mesh, _) = nuno::mesh::obj::read_obj(&detail, Default::default()).expect("valid OBJ");
+    let (coarse, _) = nuno::mesh::obj::read_obj(&out.join("coarse0_00030.obj"), Default::default()).expect("OBJ");
+    assert!(
+        mesh.n_vertices() > 20 * coarse.n_vertices(),
+        "{} detail vs {} coarse",
+        mesh.n_vertices(),
+        coarse.n_vertices()
+    );
+    let png = out.join("frame.png");
+    let o = nuno()
+        .arg("render")
+        .arg(out.join("body_00030.obj"))
+        .arg(&detail)
+        .arg("--out")
+        .arg(&png)
+        .args(["--height", "200"])
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::metadata(&png).expect("png written").len() > 1000);
+    let o =
+        nuno().args(["simulate", "--garment"]).arg(&skirt).arg("--clip").arg(&clip).args(["--write", "all"]).output();
+    let err = String::from_utf8_lossy(&o.expect("runs").stderr).into_owned();
+    assert!(err.contains("--write \"all\""), "{err}");
+}

@@ -411,6 +411,10 @@ impl Wrinkles {
         for _ in 0..params.length_passes {
             for (e, &[a, b]) in tess.detail_edges().iter().enumerate() {
                 let (a, b) = (a as usize, b as usize);
+                if self.h[a] == self.h[b] && self.h[a] == 0.0 {
+                    // Both on the base surface: the limit is at least the base length.
+                    continue;
+                }
                 let (pa, pb) = (displaced(a, &self.h), displaced(b, &self.h));
                 let base = (ps[a] - ps[b]).norm();
                 let limit = (self.rest_detail[e] * (1.0 + params.stretch_allowance)).max(base);

@@ -120,7 +120,7 @@ fn detail_surfaces_on_real_motion() {
     for &(clip, garment, seconds) in cases {
         let o = run(clip, garment, seconds);
         let line = format!(
-            "{clip} {garment}: {} frames, {} detail vertices; deepest detail vertex {:.1} mm ({} checked frames deeper than 2 mm; coarse particles {:.1} mm); max height {:.1} mm; {:.1}% of {} compressed coarse-edge samples within 5% of rest length; flicker {:.3} deg mean normal change in still regions; {:.1}% of detail vertices probed per frame",
+            "{clip} {garment}: {} frames, {} detail vertices; deepest detail vertex {:.1} mm ({} checked frames deeper than 2 mm; coarse particles {:.1} mm); max height {:.1} mm; {:.1}% of {} compressed coarse-edge samples within 5% of rest length; flicker {} in still regions; {:.1}% of detail vertices probed per frame",
             o.frames,
             o.detail_vertices,
             o.worst_depth_mm,
@@ -129,7 +129,15 @@ fn detail_surfaces_on_real_motion() {
             o.max_height_mm,
             100.0 * o.compressed_within_5pct as f64 / o.compressed_edges.max(1) as f64,
             o.compressed_edges,
-            o.flicker_deg.0 / o.flicker_deg.1.max(1) as f64,
+            if o.flicker_deg.1 == 0 {
+                "n/a (no coarse triangle still for a frame)".to_string()
+            } else {
+                format!(
+                    "{:.3} deg mean normal change over {} samples",
+                    o.flicker_deg.0 / o.flicker_deg.1 as f64,
+                    o.flicker_deg.1
+                )
+            },
             100.0 * o.tested_fraction.0 as f64 / o.tested_fraction.1.max(1) as f64,
         );
         eprintln!("{line}");

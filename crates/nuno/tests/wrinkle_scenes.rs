@@ -152,10 +152,10 @@ fn net_particle_forces_cannot_carry_uniform_compression() {
 }
 
 #[test]
-fn unpinned_coarse_vertices_only_lift_the_strip() {
-    // Without pinning, a flat strip under uniform compression rises as a whole: the
-    // surface gains almost no length, so pinning (the surface passes through the
-    // particles, M7) is what lets wrinkles form between them.
+fn unpinned_coarse_vertices_leave_the_particles() {
+    // Both variants recover the strip's length, but unpinned the surface lifts off the
+    // simulated particles, which carry the body contact (M7: the surface passes
+    // through the coarse vertices "so their contact with the body is preserved").
     let (mesh, st) = strip();
     let rest = num(&st, "length_m") as f32;
     let x = scaled(&mesh, num(&st, "compressed_scale") as f32);
@@ -164,9 +164,17 @@ fn unpinned_coarse_vertices_only_lift_the_strip() {
     let free =
         check(&mesh, &Material::default(), &x, frames, WrinkleParams { pin_coarse: false, ..Default::default() });
     let (a, b) = (centre_arc(&mesh, &pinned, pinned.positions()), centre_arc(&mesh, &free, free.positions()));
-    println!("pinned arc {a:.4} m, unpinned {b:.4} m (rest {rest})");
+    let n = mesh.n_vertices();
+    let lift = |s: &GarmentSurface| s.heights()[..n].iter().cloned().fold(0.0f32, f32::max);
+    println!(
+        "pinned: arc {a:.4} m, particles lifted {:.1} mm; unpinned: arc {b:.4} m, particles lifted {:.1} mm (rest {rest})",
+        1e3 * lift(&pinned),
+        1e3 * lift(&free)
+    );
     let tol = num(&st, "arc_length_tolerance") as f32 * rest;
-    assert!((rest - a).abs() < tol && rest - b > tol, "pinned {a} must reach rest {rest}, unpinned {b} must not");
+    assert!((rest - a).abs() < tol, "pinned {a} must reach rest {rest}");
+    assert_eq!(lift(&pinned), 0.0);
+    assert!(lift(&free) > 0.005, "unpinned, the surface leaves the particles");
 }
 
 #[test]
