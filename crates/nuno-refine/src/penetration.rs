@@ -175,19 +175,7 @@ impl Penetration {
                 // is raised like any detail vertex.
                 let v = tri[k] as usize;
                 if coarse_distance[v] < params.margin_m && self.tested[v].is_nan() {
-                    let fresh = probe.seed(tri[k]);
-                    if self.hints[v] == u32::MAX {
-                        self.hints[v] = fresh;
-                    }
-                    let (dist, h, ok) = raise(surface, v, probe, &mut self.hints[v], fresh, params);
-                    stats.vertices_tested += 1;
-                    stats.unresolved += usize::from(!ok);
-                    if h > 0.0 {
-                        stats.vertices_raised += 1;
-                        stats.max_floor_m = stats.max_floor_m.max(h);
-                    }
-                    self.floor[v] = h;
-                    self.tested[v] = dist;
+                    self.test_vertex(surface, v, probe.seed(tri[k]), probe, params, &mut stats);
                 }
             }
             for w in strides.windows(2) {
@@ -215,20 +203,7 @@ impl Penetration {
                         } else {
                             2
                         };
-                        let fresh = probe.seed(tri[corner]);
-                        if self.hints[d] == u32::MAX {
-                            self.hints[d] = fresh;
-                        }
-                        let (dist, h, ok) = raise(surface, d, probe, &mut self.hints[d], fresh, params);
-                        stats.vertices_tested += 1;
-                        stats.unresolved += usize::from(!ok);
-                        if h > 0.0 {
-                            stats.vertices_raised += 1;
-                            stats.max_floor_m = stats.max_floor_m.max(h);
-                        }
-                        self.floor[d] = h;
-                        self.tested[d] = dist;
-                        dist
+                        self.test_vertex(surface, d, probe.seed(tri[corner]), probe, params, &mut stats)
                     } else {
                         self.tested[d]
                     };
@@ -237,6 +212,34 @@ impl Penetration {
             }
         }
         Ok(stats)
+    }
+}
+
+impl Penetration {
+    /// Probes detail vertex `d` (from its carried hint and this frame's `fresh` seed),
+    /// records its floor and base distance, counts it; returns the base distance.
+    fn test_vertex(
+        &mut self,
+        surface: &PnSurface,
+        d: usize,
+        fresh: u32,
+        probe: &mut dyn BodyProbe,
+        params: &PenetrationParams,
+        stats: &mut PenetrationStats,
+    ) -> f32 {
+        if self.hints[d] == u32::MAX {
+            self.hints[d] = fresh;
+        }
+        let (dist, h, ok) = raise(surface, d, probe, &mut self.hints[d], fresh, params);
+        stats.vertices_tested += 1;
+        stats.unresolved += usize::from(!ok);
+        if h > 0.0 {
+            stats.vertices_raised += 1;
+            stats.max_floor_m = stats.max_floor_m.max(h);
+        }
+        self.floor[d] = h;
+        self.tested[d] = dist;
+        dist
     }
 }
 

@@ -41,36 +41,7 @@ mod wrinkle;
 
 pub use wrinkle::{WrinkleParams, WrinkleStats, Wrinkles, quadratic_form};
 
-/// Errors of the wrinkle stage.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum WrinkleError {
-    /// A parameter is outside its range.
-    #[error("parameter {name} = {value}: expected {expected}")]
-    Parameter {
-        /// Which parameter.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// What it should be.
-        expected: &'static str,
-    },
-    /// Input buffers do not match the tessellation.
-    #[error("{what}: {got} entries, the tessellation needs {expected}")]
-    Length {
-        /// Which buffer.
-        what: &'static str,
-        /// Its length.
-        got: usize,
-        /// The length needed.
-        expected: usize,
-    },
-    /// An input value is not finite.
-    #[error("{what}[{index}] is not finite")]
-    NotFinite {
-        /// Which buffer.
-        what: &'static str,
-        /// The first bad element.
-        index: usize,
-    },
-}
+/// Errors of the wrinkle stage: the same kinds as refinement's (a parameter out of
+/// range, a buffer that does not match the tessellation, a non-finite input), so one
+/// type serves both stages.
+pub type WrinkleError = nuno_refine::RefineError;
