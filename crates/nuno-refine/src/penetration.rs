@@ -26,6 +26,12 @@ pub trait BodyProbe {
     /// and from `fresh`, this frame's seed of the patch: a hint carried over from last
     /// frame can sit in the wrong basin (the other leg) after the body moved.
     fn probe(&mut self, p: Vec3, hint: &mut u32, fresh: u32) -> ProbeAnswer;
+    /// The farthest any body point moved since the last frame (m). A vertex whose last
+    /// distance, less its own motion and this, is still beyond reach is not probed
+    /// again. Default infinity: every reachable vertex is probed every frame.
+    fn body_travel_m(&self) -> f32 {
+        f32::INFINITY
+    }
 }
 
 /// Settings of [`Penetration`].
@@ -96,6 +102,9 @@ pub struct PenetrationStats {
     pub max_floor_m: f32,
     /// Raised vertices still inside (by more than a millimetre) at the height cap.
     pub unresolved: usize,
+    /// Vertices not probed because last frame's distance, less the motion since,
+    /// proved them out of reach.
+    pub skipped_by_bound: usize,
 }
 
 /// Per-detail-vertex height floors that clear the body, with the state carried across
@@ -106,6 +115,13 @@ pub struct Penetration {
     hints: Vec<u32>,
     tested: Vec<f32>,
     touch: Vec<bool>,
+    /// A lower bound on each vertex's base distance to the body (m), and where its base
+    /// point was when the bound was taken.
+    bound: Vec<f32>,
+    bound_at: Vec<Vec3>,
+    /// The body travel summed over all runs (m), and its value when each bound was taken.
+    travel_total: f64,
+    bound_travel: Vec<f64>,
 }
 
 impl Penetration {
@@ -117,6 +133,10 @@ impl Penetration {
             hints: vec![u32::MAX; tess.n_detail()],
             tested: vec![f32::NAN; tess.n_detail()],
             touch: vec![false; g],
+            bound: vec![f32::NEG_INFINITY; tess.n_detail()],
+            bound_at: vec![Vec3::zeros(); tess.n_detail()],
+            travel_total: 0.0,
+            bound_travel: vec![0.0; tess.n_detail()],
         }
     }
 
@@ -158,6 +178,7 @@ impl Penetration {
         let mut stats =
             PenetrationStats { triangles: tess.triangles().len(), vertices: tess.n_detail(), ..Default::default() };
         let strides = tess.strides();
+        self.travel_total += f64::from(probe.body_travel_m());
         for (t, tri) in tess.triangles().iter().enumerate() {
             let corners = tri.map(|i| surface.positions[i as usize]);
             let longest = (0..3).map(|k| (corners[k] - corners[(k + 1) % 3]).norm()).fold(0.0f32, f32::max);
@@ -194,6 +215,18 @@ impl Penetration {
                         continue;
                     }
                     let d = grid[l] as usize;
+                    // Last frame's distance, less how far the point and the body can
+                    // have moved since, is still a lower bound: skip the probe if that
+                    // is beyond reach.
+                    if self.tested[d].is_nan() {
+                        let body = (self.travel_total - self.bound_travel[d]) as f32;
+                        let moved = (surface.positions[d] - self.bound_at[d]).norm() + body;
+                        let lower = self.bound[d] - moved;
+                        if lower > reach(s).max(params.margin_m) {
+                            self.tested[d] = lower;
+                            stats.skipped_by_bound += 1;
+                        }
+                    }
                     let dist = if self.tested[d].is_nan() {
                         // This frame's seed: the patch corner nearest in the grid.
                         let corner = if i + j < n / 2 {
@@ -239,6 +272,9 @@ impl Penetration {
         }
         self.floor[d] = h;
         self.tested[d] = dist;
+        self.bound[d] = dist;
+        self.bound_at[d] = surface.positions[d];
+        self.bound_travel[d] = self.travel_total;
         dist
     }
 }

@@ -196,6 +196,8 @@ struct Ball {
     center: Vec3,
     radius: f32,
     probes: usize,
+    /// How far the ball moved since the last run (infinite: unknown).
+    travel: f32,
 }
 
 impl BodyProbe for Ball {
@@ -207,6 +209,9 @@ impl BodyProbe for Ball {
         let d = p - self.center;
         ProbeAnswer { signed_distance: d.norm() - self.radius, normal: d.normalize() }
     }
+    fn body_travel_m(&self) -> f32 {
+        self.travel
+    }
 }
 
 #[test]
@@ -215,7 +220,7 @@ fn penetration_is_found_hierarchically_and_cleared() {
     // middle of one coarse cell.
     let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
     let (tess, s) = check(&grid, TessellationParams::default());
-    let mut ball = Ball { center: Vec3::new(0.05, -0.095, 0.05), radius: 0.1, probes: 0 };
+    let mut ball = Ball { center: Vec3::new(0.05, -0.095, 0.05), radius: 0.1, probes: 0, travel: f32::INFINITY };
     let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
     let params = PenetrationParams::default();
     let mut pen = Penetration::new(&tess);
@@ -238,4 +243,29 @@ fn penetration_is_found_hierarchically_and_cleared() {
     let stats = pen.run(&tess, &s, &dist, &mut ball, &params).expect("runs");
     assert_eq!((stats.triangles_touching, stats.vertices_tested), (0, 0));
     assert!(pen.floor().iter().all(|&h| h == 0.0));
+}
+
+#[test]
+fn distance_bounds_skip_vertices_that_cannot_have_come_close() {
+    // A cloth whose coarse vertices touch a ball along one row (so its faces are
+    // searched) while most detail vertices are centimetres away. With the ball's motion
+    // known, the second run re-uses last frame's distances as bounds.
+    let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
+    let (tess, s) = check(&grid, TessellationParams::default());
+    let mut ball = Ball { center: Vec3::new(0.0, -0.6, 0.0), radius: 0.603, probes: 0, travel: 0.0 };
+    let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
+    let params = PenetrationParams { cell_slack: 1.0, ..Default::default() };
+    let mut pen = Penetration::new(&tess);
+    let first = pen.run(&tess, &s, &dist, &mut ball, &params).expect("runs");
+    let floors = pen.floor().to_vec();
+    ball.travel = 0.001;
+    let second = pen.run(&tess, &s, &dist, &mut ball, &params).expect("runs");
+    println!("first {first:?}\nsecond {second:?}");
+    assert_eq!(first.skipped_by_bound, 0);
+    assert!(second.skipped_by_bound > 0 && second.vertices_tested < first.vertices_tested, "{second:?}");
+    assert_eq!(pen.floor(), &floors[..], "skipping changes no floor");
+    // Unknown motion: nothing is skipped.
+    ball.travel = f32::INFINITY;
+    let third = pen.run(&tess, &s, &dist, &mut ball, &params).expect("runs");
+    assert_eq!((third.skipped_by_bound, third.vertices_tested), (0, first.vertices_tested));
 }

@@ -449,6 +449,7 @@ impl Scene {
                     view,
                     nearest: g.cache.nearest(),
                     inside_test: params.cache.inside_test,
+                    body_travel_m: body_travel,
                 };
                 g.surface_report = ds.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;
             }

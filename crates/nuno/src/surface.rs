@@ -45,6 +45,9 @@ pub struct BodyContext<'a> {
     pub nearest: &'a [u32],
     /// Which side test classifies points.
     pub inside_test: InsideTest,
+    /// The farthest a body vertex moved since the last update (m); `f32::INFINITY`
+    /// when unknown (every reachable detail vertex is then probed).
+    pub body_travel_m: f32,
 }
 
 /// Probes the body by short walks from the coarse particles' cached vertices.
@@ -70,6 +73,10 @@ impl BodyProbe for WalkProbe<'_> {
         let c = locate(surface, view, p, v, 0, test);
         *hint = c.vertex;
         ProbeAnswer { signed_distance: c.signed_distance, normal: c.normal }
+    }
+
+    fn body_travel_m(&self) -> f32 {
+        self.body.body_travel_m
     }
 }
 
