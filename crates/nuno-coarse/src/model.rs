@@ -322,8 +322,9 @@ impl ClothModel {
     /// it intensive: a hem particle with half the springs and half the area reads the
     /// same stress as its inner neighbour under the same strain. Surface refinement reads
     /// it to decide where the cloth is squeezed (method.md M9): `ℓ dᵀ σ d` is the push
-    /// along direction `d` through a cut of width `ℓ`.
-    pub fn compression_tensors(&self, x: &[Vec3], out: &mut Vec<[f32; 6]>) {
+    /// along direction `d` through a cut of width `ℓ`. `stretch_weight` scales the
+    /// pulling part (1 = the plain spring forces; see `nuno::SurfaceParams`).
+    pub fn compression_tensors(&self, x: &[Vec3], stretch_weight: f32, out: &mut Vec<[f32; 6]>) {
         out.clear();
         out.resize(self.n_particles(), [0.0; 6]);
         for s in self.springs.iter().filter(|s| s.kind != SpringKind::Bend) {
@@ -336,7 +337,7 @@ impl ClothModel {
             let c = if len < s.rest_length_m {
                 s.k_compress * (s.rest_length_m - len)
             } else {
-                -s.k_stretch * (len - s.rest_length_m)
+                -s.k_stretch * (len - s.rest_length_m) * stretch_weight
             };
             let t = [c * u.x * u.x, c * u.y * u.y, c * u.z * u.z, c * u.x * u.y, c * u.x * u.z, c * u.y * u.z];
             for p in [s.i, s.j] {

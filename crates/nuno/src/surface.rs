@@ -15,7 +15,7 @@ use nuno_wrinkle::{WrinkleParams, WrinkleStats, Wrinkles};
 use crate::{FrameStats, SceneError, Stage, timed};
 
 /// Settings of the surface stage.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfaceParams {
     /// Tessellation level and quad split.
     pub tessellation: TessellationParams,
@@ -23,6 +23,27 @@ pub struct SurfaceParams {
     pub penetration: PenetrationParams,
     /// Wrinkle constants.
     pub wrinkle: WrinkleParams,
+    /// How much a stretched spring's pull counts in the compression stress that drives
+    /// wrinkles, against a compressed spring's push (dimensionless). Default 0.01, the
+    /// default compression/stretch modulus ratio: tension and squeeze then count alike
+    /// per unit strain. With the plain forces (1.0) the stiff pull of a hanging
+    /// garment's vertical tension drowns the horizontal squeeze across it, which is
+    /// where real skirts fold: measured on the six real-data runs, the share of
+    /// compressed coarse edges whose surface length comes back within 5% of rest rises
+    /// from 19–42% (1.0) to 32–62% (0.01), for 15–60% more flicker
+    /// (docs/surface.md).
+    pub stretch_weight: f32,
+}
+
+impl Default for SurfaceParams {
+    fn default() -> Self {
+        SurfaceParams {
+            tessellation: TessellationParams::default(),
+            penetration: PenetrationParams::default(),
+            wrinkle: WrinkleParams::default(),
+            stretch_weight: 0.01,
+        }
+    }
 }
 
 /// What the surface stage did in one frame.
@@ -98,6 +119,12 @@ impl GarmentSurface {
     /// The surface over a coarse mesh at rest (its positions give the rest lengths).
     pub fn new(coarse_rest: &PolyMesh, params: SurfaceParams) -> Result<GarmentSurface, SceneError> {
         params.penetration.validate().map_err(refine_err)?;
+        if !(params.stretch_weight.is_finite() && (0.0..=1.0).contains(&params.stretch_weight)) {
+            return Err(SceneError::Parameter(format!(
+                "surface: stretch_weight = {} must be in [0, 1]",
+                params.stretch_weight
+            )));
+        }
         params.wrinkle.validate().map_err(|e| SceneError::Parameter(format!("wrinkle: {e}")))?;
         let tess = Tessellation::new(coarse_rest, params.tessellation).map_err(refine_err)?;
         let mut coarse_normals = Vec::new();
@@ -130,7 +157,7 @@ impl GarmentSurface {
     ) -> Result<SurfaceReport, SceneError> {
         timed(stats, Stage::Surface, || {
             self.tess.coarse_normals(x, &mut self.coarse_normals);
-            model.compression_tensors(x, &mut self.stress);
+            model.compression_tensors(x, self.params.stretch_weight, &mut self.stress);
             self.tess.evaluate(x, &self.coarse_normals, &mut self.pn)
         })
         .map_err(refine_err)?;

@@ -137,7 +137,7 @@ fn net_particle_forces_cannot_carry_uniform_compression() {
     let mut f = vec![Vec3::zeros(); x.len()];
     sys.forces(&x, &v, 1e-3, &mut f);
     let mut stress = Vec::new();
-    model.compression_tensors(&x, &mut stress);
+    model.compression_tensors(&x, 1.0, &mut stress);
     // Two particles in from each end: the bending springs (which skip a particle) are
     // then balanced too.
     let spacing = num(&st, "length_m") as f32 * 0.8 / num(&st, "quads_along") as f32;
