@@ -5,15 +5,17 @@
 //! One [`Wrinkles::step`] per frame does, in order:
 //!
 //! 1. **Force interpolation (M9.1).** The coarse cloth's in-plane spring forces arrive
-//!    as one *compression tensor* per coarse vertex, `S = Σ_springs c_s û_s û_sᵀ` (N;
-//!    `c_s > 0` when the spring is shorter than rest). They are interpolated along each
+//!    as one *compression stress* per coarse vertex, `σ = Σ_springs c_s û_s û_sᵀ / A`
+//!    (N/m; `c_s > 0` when the spring is shorter than rest, `A` the particle's area;
+//!    `nuno_coarse::ClothModel::compression_tensors`). They are interpolated along each
 //!    coarse edge, attenuated by the curvature transmission rate `c_k = cos θ_k`
 //!    (eq. 4, clamped to `[0, 1]`) multiplied along the way from each end, and weighted
 //!    linearly by the distance to that end; interior vertices average the three grid
 //!    lines through them (a triangle has three directions; the paper's quads have two).
 //! 2. **Vertical force (M9.2, eqs. 6–7).** `vf_i = Σ_j ef_j · d̂_ji` with
-//!    `ef_j = S_j d̂_ji`, `d̂_ji = (p_i − p_j)/|p_i − p_j|`: the force neighbour `j`
-//!    pushes towards `i` with. **Sign convention (method.md's open point), settled by
+//!    `ef_j = ℓ_ij σ_j d̂_ji`, `d̂_ji = (p_i − p_j)/ℓ_ij`, `ℓ_ij = |p_i − p_j|`: the
+//!    force (N) neighbour `j` pushes towards `i` with, through a cut as wide as the
+//!    edge between them. **Sign convention (method.md's open point), settled by
 //!    the strip scenes:** a strip compressed from both ends gets `vf > 0` everywhere
 //!    along it, a stretched strip `vf < 0`. A per-particle *net* force cannot do this:
 //!    uniform compression leaves every interior particle in equilibrium, net force 0,
@@ -23,15 +25,17 @@
 //!    smaller magnitude, in the direction of `vf` (up when pushed, down when pulled).
 //! 4. **Penetration (M8)**: the floors from `nuno-refine` (`h ≥ floor`).
 //! 5. **Constraints (M12)** in the paper's order: `h ≥ 0`; no detail edge longer than
-//!    its rest length (the higher end is lowered); `h = 0` inside coarse faces whose
-//!    edges are all stretched. None lowers a vertex below its penetration floor.
+//!    its rest length plus [`WrinkleParams::stretch_allowance`] (the gap closes from
+//!    both ends); `h = 0` inside coarse faces whose edges are all stretched (and on a
+//!    stretched edge between two such faces). None lowers a vertex below its
+//!    penetration floor.
 //! 6. **Shading normals (M13, eqs. 13–14)**: the displaced mesh's normal blended with
 //!    the PN normal by `α = min(h / h_normal, 1)`.
 //!
 //! Coarse vertices keep `h = 0` ([`WrinkleParams::pin_coarse`]): the surface passes
 //! through the simulated particles (M7), which carry the body contact, and wrinkles
-//! rise *between* them. Unpinned, a uniformly compressed flat strip only lifts off as a
-//! whole and gains no length (a test shows it).
+//! rise *between* them. Unpinned, a compressed strip floats off its particles by
+//! centimetres (a test shows it).
 //!
 //! **This crate knows nothing of springs, bodies or GPUs**: it reads compression
 //! tensors per coarse vertex, a PN surface and height floors, and writes heights,

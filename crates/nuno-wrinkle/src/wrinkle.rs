@@ -249,8 +249,8 @@ impl Wrinkles {
         self.h.fill(0.0);
     }
 
-    /// One frame of length `dt_s`: `coarse_stress` is the compression tensor per coarse
-    /// vertex (N, see the crate docs), `floor` the penetration floor per detail vertex
+    /// One frame of length `dt_s`: `coarse_stress` is the compression stress per coarse
+    /// vertex (N/m, see the crate docs), `floor` the penetration floor per detail vertex
     /// (m, from `nuno_refine::Penetration`; empty for no body).
     pub fn step(
         &mut self,
