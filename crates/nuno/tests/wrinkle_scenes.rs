@@ -246,3 +246,25 @@ fn equation_12_keeps_small_forces_bounded() {
     assert!(worst[0] > 0.05, "eq. 11 alone proposes steps of many centimetres: {}", worst[0]);
     assert!(worst[1] < 1e-4, "eq. 12 keeps each step tiny: {}", worst[1]);
 }
+
+#[test]
+fn absurd_surface_parameters_are_refused() {
+    let (mesh, _) = strip();
+    let d = SurfaceParams::default();
+    for (what, p) in [
+        ("stretch_weight", SurfaceParams { stretch_weight: 2.0, ..d }),
+        ("stretch_weight", SurfaceParams { stretch_weight: f32::NAN, ..d }),
+        (
+            "margin_m",
+            SurfaceParams { penetration: nuno::refine::PenetrationParams { margin_m: -1.0, ..d.penetration }, ..d },
+        ),
+        ("k_outplane", SurfaceParams { wrinkle: WrinkleParams { k_outplane: 0.0, ..d.wrinkle }, ..d }),
+        (
+            "segments",
+            SurfaceParams { tessellation: nuno::refine::TessellationParams { segments: 99, ..d.tessellation }, ..d },
+        ),
+    ] {
+        let err = GarmentSurface::new(&mesh, p).expect_err(what);
+        assert!(err.to_string().contains(what), "{what}: {err}");
+    }
+}
