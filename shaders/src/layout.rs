@@ -20,6 +20,17 @@ pub struct DisplaceParams {
     pub _pad2: u32,
 }
 
+/// Per detail vertex in `pn_eval.wgsl`: (owning patch, grid point); `u32::MAX` as the
+/// patch marks an isolated coarse vertex.
+pub type GpuOwner = [u32; 2];
+
+/// Control points per patch in `pn_eval.wgsl`: 10 positions, then 6 normal coefficients.
+pub const PN_CONTROL_PER_PATCH: usize = 16;
+
+/// `vec4` words of Bernstein weights per grid point in `pn_eval.wgsl` (10 cubic + 6
+/// quadratic weights).
+pub const PN_BASIS_WORDS: usize = 4;
+
 /// A `vec4<f32>` element of a storage array (a 3-vector plus an unused `w`, because
 /// `array<vec3<f32>>` has a 16-byte stride in WGSL anyway).
 pub type GpuVec4 = [f32; 4];

@@ -28,8 +28,12 @@ pub struct Kernel {
 pub const DISPLACE: Kernel =
     Kernel { name: "displace", source: include_str!("../wgsl/displace.wgsl"), entry_point: "main" };
 
+/// M7: the PN-triangle surface at every detail vertex from per-patch control points.
+pub const PN_EVAL: Kernel =
+    Kernel { name: "pn_eval", source: include_str!("../wgsl/pn_eval.wgsl"), entry_point: "main" };
+
 /// Every kernel of the crate.
-pub const ALL: &[Kernel] = &[DISPLACE];
+pub const ALL: &[Kernel] = &[DISPLACE, PN_EVAL];
 
 /// The workgroup size every 1-D kernel here declares.
 pub const WORKGROUP_SIZE: u32 = 64;

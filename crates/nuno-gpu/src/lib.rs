@@ -12,7 +12,10 @@
 //! Mesa's software Vulkan (lavapipe) in CI.
 
 mod context;
+mod dispatch;
 mod displace;
+mod pn_eval;
 
 pub use context::{GpuContext, GpuError, require_gpu};
 pub use displace::DisplaceKernel;
+pub use pn_eval::{PnEvalInputs, PnEvalKernel};

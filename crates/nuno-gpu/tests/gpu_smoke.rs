@@ -33,3 +33,59 @@ fn displace_matches_cpu_twin() {
     assert!(max_diff <= 1e-6, "GPU and CPU differ by {max_diff}");
     assert!(kernel.run(&ctx, &smooth, &dirs[..10], &heights).is_err(), "mismatched inputs are an error");
 }
+
+/// The embedded long skirt on the paper's dress-sized cage (322 vertices), its PN
+/// surface by `nuno-refine`, the kernel inputs, and the CPU twin's interleaved output.
+fn skirt_pn() -> (nuno_refine::PnSurface, nuno_gpu::PnEvalInputs, Vec<[f32; 4]>) {
+    use nuno_mesh::cage::{CageParams, build_cage};
+    use nuno_mesh::obj::{ObjReadOptions, read_obj};
+    use nuno_refine::{PnSurface, Tessellation, TessellationParams};
+    let (mut g, _) = read_obj(&nuno_testkit::testdata("garments/long_skirt.obj"), ObjReadOptions::default())
+        .expect("embedded skirt");
+    g.orient_consistently().expect("orientable");
+    let cage = build_cage(&g, &CageParams { target_vertices: 322, ..CageParams::for_area(1.0) }).expect("cage").mesh;
+    let tess = Tessellation::new(&cage, TessellationParams::default()).expect("tess");
+    let mut normals = Vec::new();
+    tess.coarse_normals(&cage.positions, &mut normals);
+    let mut pn = PnSurface::default();
+    tess.evaluate(&cage.positions, &normals, &mut pn).expect("pn");
+    let inputs = nuno_gpu::PnEvalInputs::new(&tess, &pn);
+    let n = tess.n_detail();
+    let mut cpu = vec![[0.0f32; 4]; 2 * n];
+    nuno_shaders::cpu::pn_eval(&inputs.control, &inputs.owner, &inputs.basis, &mut cpu);
+    (pn, inputs, cpu)
+}
+
+/// Largest coordinate difference between interleaved surfaces, (positions, normals).
+fn surface_diff(a: &[[f32; 4]], b: &[[f32; 4]]) -> (f32, f32) {
+    let mut d = (0.0f32, 0.0f32);
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        let m = (0..3).map(|c| (x[c] - y[c]).abs()).fold(0.0f32, f32::max);
+        if k % 2 == 0 { d.0 = d.0.max(m) } else { d.1 = d.1.max(m) }
+    }
+    d
+}
+
+#[test]
+fn pn_eval_twin_matches_refine() {
+    // CPU only: the twin the GPU is checked against is itself the refine surface.
+    let (pn, _, cpu) = skirt_pn();
+    let refine: Vec<[f32; 4]> =
+        pn.positions.iter().zip(&pn.normals).flat_map(|(p, n)| [[p.x, p.y, p.z, 1.0], [n.x, n.y, n.z, 0.0]]).collect();
+    let (dp, dn) = surface_diff(&cpu, &refine);
+    assert!(dp < 1e-5 && dn < 1e-4, "twin vs nuno-refine: {dp} m, {dn}");
+}
+
+#[test]
+fn pn_eval_matches_cpu_twin_on_a_real_cage() {
+    let Some(ctx) = require_gpu("pn_eval_matches_cpu_twin_on_a_real_cage") else { return };
+    let (_, inputs, cpu) = skirt_pn();
+    let kernel = nuno_gpu::PnEvalKernel::new(&ctx).expect("pipeline builds");
+    let gpu = kernel.run(&ctx, &inputs).expect("dispatch");
+    let (dp, dn) = surface_diff(&gpu, &cpu);
+    println!("{} detail vertices: GPU vs twin {dp:.2e} m, normals {dn:.2e}", inputs.owner.len());
+    assert!(dp < 1e-5 && dn < 1e-4, "GPU vs CPU twin: {dp} m, {dn}");
+    let mut bad = inputs.clone();
+    bad.owner[0] = [u32::MAX - 1, 0];
+    assert!(kernel.run(&ctx, &bad).is_err(), "an owner outside the patches is an error");
+}

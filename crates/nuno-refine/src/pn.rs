@@ -17,6 +17,18 @@ pub struct PnSurface {
     normal_control: Vec<[Vec3; 6]>,
 }
 
+impl PnSurface {
+    /// This frame's cubic control points per coarse triangle (see [`pn_patch_point`]).
+    pub fn control(&self) -> &[[Vec3; 10]] {
+        &self.control
+    }
+
+    /// This frame's quadratic normal coefficients per coarse triangle.
+    pub fn normal_control(&self) -> &[[Vec3; 6]] {
+        &self.normal_control
+    }
+}
+
 /// The ten cubic control points of the PN patch over corners `p` with normals `nrm`, in
 /// the order b300, b030, b003, b210, b120, b201, b021, b102, b012, b111; and the six
 /// quadratic normal coefficients n200, n020, n002, n110, n011, n101.

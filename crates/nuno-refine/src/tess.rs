@@ -403,12 +403,12 @@ impl Tessellation {
 
     /// Cubic Bernstein weights of local grid point `l`, in the order of
     /// [`crate::pn_patch_point`]'s control points.
-    pub(crate) fn cubic(&self, l: usize) -> &[f32; 10] {
+    pub fn cubic(&self, l: usize) -> &[f32; 10] {
         &self.cubic[l]
     }
 
     /// Quadratic weights of local grid point `l` for the PN normal field.
-    pub(crate) fn quadratic(&self, l: usize) -> &[f32; 6] {
+    pub fn quadratic(&self, l: usize) -> &[f32; 6] {
         &self.quadratic[l]
     }
 
