@@ -181,8 +181,8 @@ pub struct Garment {
     pub cloth: Cloth,
     /// Attached particles and where on the body they hang.
     pub attached: Vec<(u32, Anchor)>,
-    /// The body parts it collides with.
-    pub surface: BodySurface,
+    /// The body parts it collides with, as a collision surface.
+    pub collision_surface: BodySurface,
     /// Joints of those parts.
     pub collision_joints: Vec<String>,
     oracle: Oracle,
@@ -390,7 +390,7 @@ impl Scene {
             body_prev.iter().zip(body_cur.iter()).map(|(a, b)| (b - a).norm_squared()).fold(0.0f32, f32::max).sqrt();
         for g in &mut self.garments {
             let reseeds_before = g.cache.stats().reseeds;
-            let surface = &g.surface;
+            let surface = &g.collision_surface;
             let start_view = BodyView { blend: 0.0, ..view };
             timed(&mut stats, Stage::Proximity, || {
                 let x = &g.cloth.state().x;
@@ -445,7 +445,7 @@ impl Scene {
             }
             if let Some(ds) = g.detail_surface.as_mut() {
                 let body = BodyContext {
-                    surface: &g.surface,
+                    surface: &g.collision_surface,
                     view,
                     nearest: g.cache.nearest(),
                     inside_test: params.cache.inside_test,
@@ -630,7 +630,7 @@ fn build_garment(
         detail,
         cloth,
         attached,
-        surface,
+        collision_surface: surface,
         collision_joints,
         oracle,
         cache,
@@ -649,8 +649,8 @@ fn build_garment(
 fn record(g: &mut Garment, view: &BodyView<'_>) {
     let x = &g.cloth.state().x;
     for (i, a) in g.anchors.iter_mut().enumerate() {
-        let c = g.cache.query(&g.surface, view, i, x[i]);
-        *a = Anchor::record(&g.surface, view, c.triangle, c.bary, x[i]);
+        let c = g.cache.query(&g.collision_surface, view, i, x[i]);
+        *a = Anchor::record(&g.collision_surface, view, c.triangle, c.bary, x[i]);
         g.distance_bound[i] = c.signed_distance;
     }
 }

@@ -72,13 +72,11 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         let x = g.positions().to_vec();
         assert!(x.iter().all(|p| p.iter().all(|c| c.is_finite())), "{clip} {garment} frame {f}: NaN");
         for (i, a) in &g.attached {
-            let d = (a.place(&g.surface, &view) - x[*i as usize]).norm() * 1e3;
+            let d = (a.place(&g.collision_surface, &view) - x[*i as usize]).norm() * 1e3;
             o.worst_attach_mm = o.worst_attach_mm.max(d);
         }
         // Cache against the oracle, for particles within 5 cm of the body.
-        let contacts: Vec<_> = (0..x.len()).map(|i| g.cache().query(&g.surface, &view, i, x[i])).collect();
-        let surface = g.surface.clone();
-        let _ = surface;
+        let contacts: Vec<_> = (0..x.len()).map(|i| g.cache().query(&g.collision_surface, &view, i, x[i])).collect();
         let oracle_answers: Vec<_> = {
             let oracle = scene.region_oracle(0);
             x.iter().map(|&p| oracle.query(p)).collect()
