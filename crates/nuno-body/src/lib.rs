@@ -6,7 +6,7 @@
 //! - Loaders, each with element-precise errors and never a panic: [`bvh`] (our own
 //!   parser; any channel order, end sites, any frame time), [`gltf_load`] (glTF 2.0
 //!   skinned meshes), [`mpfb`] (MakeHuman/MPFB base mesh, rig, weights, shape
-//!   targets), and [`format`], the compact body file nuno ships its default body in.
+//!   targets), and [`format`](mod@format), the compact body file nuno ships its default body in.
 //! - [`motion::Clip`]: sampled motion in metres, Y-up, with interpolation (slerp) and
 //!   looping or clamping.
 //! - [`retarget`]: mapping a motion-capture skeleton onto a body rig by joint names,

@@ -3,7 +3,7 @@
 use crate::{Face, PolyMesh, Vec2, Vec3};
 
 /// A rectangular quad grid of `nx` × `nz` quads in the XZ plane at height `y`, centred
-/// on the origin, `size_x` × `size_z` metres, with UVs in [0,1]². Faces point up (+Y).
+/// on the origin, `size_x` × `size_z` metres, with UVs in `[0, 1]²`. Faces point up (+Y).
 ///
 /// Vertex `(i, k)` (0 ≤ i ≤ nx along X, 0 ≤ k ≤ nz along Z) has index `k * (nx + 1) + i`.
 pub fn grid(nx: u32, nz: u32, size_x: f32, size_z: f32, y: f32) -> PolyMesh {

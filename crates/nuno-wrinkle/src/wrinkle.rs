@@ -277,7 +277,7 @@ impl Wrinkles {
         let pn = &surface.normals;
         let mut stats = WrinkleStats { min_vf: f32::INFINITY, max_vf: f32::NEG_INFINITY, ..Default::default() };
 
-        // M9.1: compression tensors onto the detail vertices.
+        // M9.1: compression stress onto the detail vertices.
         self.stress[..tess.n_coarse()].copy_from_slice(coarse_stress);
         let mut acc = [[0.0f32; 6]; 34];
         for e in 0..tess.edges().len() {
