@@ -23,11 +23,14 @@
 //! 3. **Length preservation (M10, eqs. 8–11)** on the displaced surface of the last
 //!    frame, and the **deformation limit (M11, eq. 12)**; `Δh_deformation` takes the
 //!    smaller magnitude, in the direction of `vf` (up when pushed, down when pulled).
+//!    A pushed vertex rises by at most the length still missing around it and settles
+//!    back by any excess, so a still garment comes to rest (settled by a held strip).
 //! 4. **Penetration (M8)**: the floors from `nuno-refine` (`h ≥ floor`).
 //! 5. **Constraints (M12)** in the paper's order: `h ≥ 0`; no detail edge longer than
 //!    its rest length plus [`WrinkleParams::stretch_allowance`] (the gap closes from
-//!    both ends); `h = 0` inside coarse faces whose edges are all stretched (and on a
-//!    stretched edge between two such faces). None lowers a vertex below its
+//!    both ends); `h = 0` inside coarse faces whose edges are all stretched — judged
+//!    on the PN base surface, not the wrinkled one, which would flicker — and on a
+//!    stretched edge between two such faces. None lowers a vertex below its
 //!    penetration floor.
 //! 6. **Shading normals (M13, eqs. 13–14)**: the displaced mesh's normal blended with
 //!    the PN normal by `α = min(h / h_normal, 1)`.

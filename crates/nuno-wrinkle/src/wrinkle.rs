@@ -107,6 +107,7 @@ pub struct Wrinkles {
     chain: Vec<u32>,
     edge_faces: Vec<u8>,
     edge_flat: Vec<u8>,
+    base_stretched: Vec<bool>,
 }
 
 /// The largest height step eq. 11 may propose in one frame (m): 1 m, far beyond any
@@ -187,6 +188,7 @@ impl Wrinkles {
         let nd = tess.n_detail();
         Ok(Wrinkles {
             edge_flat: vec![0; edge_faces.len()],
+            base_stretched: vec![false; edge_faces.len()],
             edge_faces,
             h: vec![0.0; nd],
             positions: rest.positions.clone(),
@@ -346,6 +348,8 @@ impl Wrinkles {
                 .sum();
             let deficit = self.rest_edge[e] - len;
             self.edge_deficit[e] = deficit;
+            let base: f32 = self.chain.windows(2).map(|w| (ps[w[1] as usize] - ps[w[0] as usize]).norm()).sum();
+            self.base_stretched[e] = base > self.rest_edge[e];
             if deficit > 0.0 {
                 stats.compressed_edges += 1;
             }
@@ -398,7 +402,15 @@ impl Wrinkles {
             } else {
                 by_length
             };
-            let step = magnitude.copysign(vf_i);
+            // Pushed vertices rise at most by the length still missing around them, and
+            // settle back by what is in excess: without this the still compressed strip
+            // overshot its rest length by 12% and kept moving 2 mm per frame, because
+            // eq. 11's rate (ΔL_expected) is near zero where vf is uniform.
+            let step = if vf_i > 0.0 {
+                if required > 0.0 { magnitude.min(required) } else { -by_force.min(-required) }
+            } else {
+                magnitude.copysign(vf_i)
+            };
             stats.max_step_m = stats.max_step_m.max(magnitude);
             self.h[i] = h_i + step;
         }
@@ -447,12 +459,16 @@ impl Wrinkles {
                 self.h[lo] += up;
             }
         }
-        // A stretched edge between flattened faces (or a flattened face and the
-        // garment's border) is flattened with them; otherwise its vertices keep what
-        // the faces lost, and eq. 11 may never bring them down.
+        // "Stretched" is judged on the PN base surface: the cloth itself is longer than
+        // rest along every edge. On the wrinkled surface (ΔLE of eq. 8 to the letter)
+        // a face whose wrinkles have just restored its length reads as stretched, is
+        // flattened, regrows, and flickers: the still compressed strip cycled by 19 mm
+        // per frame. A stretched edge between flattened faces (or a flattened face and
+        // the garment's border) is flattened with them; otherwise its vertices keep
+        // what the faces lost, and eq. 11 may never bring them down.
         self.edge_flat.fill(0);
         for f in 0..tess.n_faces() {
-            if tess.face_edges(f).iter().all(|&e| self.edge_deficit[e as usize] < 0.0) {
+            if tess.face_edges(f).iter().all(|&e| self.base_stretched[e as usize]) {
                 stats.flattened_faces += 1;
                 for &d in tess.face_interior(f) {
                     self.h[d as usize] = floor_of(d as usize);

@@ -30,8 +30,8 @@ pub struct SurfaceParams {
     /// garment's vertical tension drowns the horizontal squeeze across it, which is
     /// where real skirts fold: measured on the six real-data runs, the share of
     /// compressed coarse edges whose surface length comes back within 5% of rest rises
-    /// from 19–42% (1.0) to 32–62% (0.01), for 15–60% more flicker
-    /// (docs/surface.md).
+    /// from 19–42% (1.0) to 32–62% (0.01), for 15–60% more flicker (measured before
+    /// the wrinkle stage's settle rule; docs/surface.md).
     pub stretch_weight: f32,
 }
 

@@ -124,12 +124,12 @@ fn detail_surfaces_on_real_motion() {
     // within 5% of rest) — today's figures with 25–30% slack (docs/surface.md), so that
     // a regression fails. FIXME(acceptance): the issue asks for 2 mm and all samples.
     let cases: &[(&str, &str, f64, f32, f64)] = &[
-        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 30.0, 0.46),
-        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 35.0, 0.41),
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 51.0, 0.39),
-        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 2.0, 134.0, 0.38),
-        ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0, 154.0, 0.29),
-        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 78.0, 0.24),
+        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 30.0, 0.35),
+        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 35.0, 0.30),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 51.0, 0.30),
+        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 2.0, 134.0, 0.29),
+        ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0, 154.0, 0.21),
+        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 78.0, 0.17),
     ];
     for &(clip, garment, seconds, depth_bound, length_bound) in cases {
         let o = run(clip, garment, seconds);

@@ -268,3 +268,32 @@ fn absurd_surface_parameters_are_refused() {
         assert!(err.to_string().contains(what), "{what}: {err}");
     }
 }
+
+#[test]
+fn a_still_compressed_strip_settles() {
+    // Heights carry over frames (eq. 3); on a still coarse state they must come to rest,
+    // or the surface flickers. A literal reading cycled by 19 mm per frame (docs/surface.md).
+    let (mesh, st) = strip();
+    let x = scaled(&mesh, num(&st, "compressed_scale") as f32);
+    let topo = Topology::new(&mesh).expect("topology");
+    let model = ClothModel::from_mesh(&mesh, &topo, &Material::default()).expect("model");
+    let mut s = GarmentSurface::new(&mesh, SurfaceParams::default()).expect("surface");
+    let mut stats = FrameStats::default();
+    let frames = num(&st, "frames") as usize;
+    let mut last = Vec::new();
+    for _ in 0..frames {
+        last = s.heights().to_vec();
+        s.update(&model, &x, None, 1.0 / 60.0, &mut stats).expect("update");
+    }
+    let change: Vec<f32> = s.heights().iter().zip(&last).map(|(a, b)| (a - b).abs()).collect();
+    let max = change.iter().cloned().fold(0.0f32, f32::max);
+    let mean = change.iter().sum::<f32>() / change.len() as f32;
+    let moving = change.iter().filter(|&&c| c > 1e-4).count();
+    println!(
+        "last frame: height change max {max:.2e} m, mean {mean:.2e} m; {moving} of {} vertices moved > 0.1 mm",
+        change.len()
+    );
+    assert!(max < 1e-3 && mean < 1e-5, "heights still move: max {max} m, mean {mean} m");
+    // Today 8 of 637 keep a 0.6 mm two-frame cycle (docs/surface.md).
+    assert!(moving * 50 < change.len(), "{moving} vertices still moving");
+}
