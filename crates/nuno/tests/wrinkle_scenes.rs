@@ -52,6 +52,15 @@ fn strip() -> (PolyMesh, Value) {
     (mesh, st)
 }
 
+/// The strip, its scene entry, its compressed coarse state and its cloth model.
+fn compressed_strip_model() -> (PolyMesh, Value, Vec<Vec3>, ClothModel) {
+    let (mesh, st) = strip();
+    let x = scaled(&mesh, num(&st, "compressed_scale") as f32);
+    let topo = Topology::new(&mesh).expect("topology");
+    let model = ClothModel::from_mesh(&mesh, &topo, &Material::default()).expect("model");
+    (mesh, st, x, model)
+}
+
 /// Scale the strip along X about its centre.
 fn scaled(mesh: &PolyMesh, s: f32) -> Vec<Vec3> {
     mesh.positions.iter().map(|p| Vec3::new(p.x * s, p.y, p.z)).collect()
@@ -128,10 +137,7 @@ fn stretched_strip_stays_flat() {
 fn net_particle_forces_cannot_carry_uniform_compression() {
     // Why the compression tensor and not each particle's net elastic force: under
     // uniform compression, interior particles are in equilibrium.
-    let (mesh, st) = strip();
-    let x = scaled(&mesh, num(&st, "compressed_scale") as f32);
-    let topo = Topology::new(&mesh).expect("topology");
-    let model = ClothModel::from_mesh(&mesh, &topo, &Material::default()).expect("model");
+    let (_, st, x, model) = compressed_strip_model();
     let sys = System { model: &model, gravity: Vec3::zeros(), wind: Vec3::zeros(), friction: 0.0, contacts: &[] };
     let v = vec![Vec3::zeros(); x.len()];
     let mut f = vec![Vec3::zeros(); x.len()];
@@ -273,10 +279,7 @@ fn absurd_surface_parameters_are_refused() {
 fn a_still_compressed_strip_settles() {
     // Heights carry over frames (eq. 3); on a still coarse state they must come to rest,
     // or the surface flickers. A literal reading cycled by 19 mm per frame (docs/surface.md).
-    let (mesh, st) = strip();
-    let x = scaled(&mesh, num(&st, "compressed_scale") as f32);
-    let topo = Topology::new(&mesh).expect("topology");
-    let model = ClothModel::from_mesh(&mesh, &topo, &Material::default()).expect("model");
+    let (mesh, st, x, model) = compressed_strip_model();
     let mut s = GarmentSurface::new(&mesh, SurfaceParams::default()).expect("surface");
     let mut stats = FrameStats::default();
     let frames = num(&st, "frames") as usize;
