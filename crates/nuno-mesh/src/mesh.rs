@@ -283,6 +283,15 @@ impl PolyMesh {
     ///
     /// Returns, per output triangle, the face it came from.
     pub fn triangulated(&self) -> (Vec<[u32; 3]>, Vec<u32>) {
+        self.triangulated_along(true)
+    }
+
+    /// Splits every quad into two triangles along its shorter diagonal (`shorter`) or
+    /// its longer one. A quad's two triangles are consecutive and share the diagonal:
+    /// `[a, b, c], [a, c, d]` (diagonal a–c) or `[a, b, d], [b, c, d]` (diagonal b–d).
+    ///
+    /// Returns, per output triangle, the face it came from.
+    pub fn triangulated_along(&self, shorter: bool) -> (Vec<[u32; 3]>, Vec<u32>) {
         let mut tris = Vec::with_capacity(self.faces.len() * 2);
         let mut origin = Vec::with_capacity(self.faces.len() * 2);
         for (fi, f) in self.faces.iter().enumerate() {
@@ -293,7 +302,8 @@ impl PolyMesh {
                 }
                 Face::Quad([a, b, c, d]) => {
                     let p = |i: u32| self.positions[i as usize];
-                    if (p(a) - p(c)).norm_squared() <= (p(b) - p(d)).norm_squared() {
+                    let ac_shorter = (p(a) - p(c)).norm_squared() <= (p(b) - p(d)).norm_squared();
+                    if ac_shorter == shorter {
                         tris.extend([[a, b, c], [a, c, d]]);
                     } else {
                         tris.extend([[a, b, d], [b, c, d]]);

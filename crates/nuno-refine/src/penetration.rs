@@ -3,6 +3,7 @@
 
 use nuno_mesh::Vec3;
 
+use crate::tess::local_index;
 use crate::{PnSurface, RefineError, Tessellation};
 
 /// What the body says about one point.
@@ -277,10 +278,6 @@ impl Penetration {
         self.bound_travel[d] = self.travel_total;
         dist
     }
-}
-
-fn local_index(n: u32, i: u32, j: u32) -> usize {
-    (j * (n + 1) - j * j.saturating_sub(1) / 2 + i) as usize
 }
 
 /// Distance at the base point and the height along `n_i` that clears the body.

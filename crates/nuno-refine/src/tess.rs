@@ -88,34 +88,18 @@ impl Tessellation {
             });
         }
         mesh.validate()?;
-        let p = |i: u32| mesh.positions[i as usize];
-        let mut tris = Vec::new();
-        let mut tri_face = Vec::new();
-        let mut diagonals = Vec::new();
-        for (fi, f) in mesh.faces.iter().enumerate() {
-            match *f {
-                Face::Tri(t) => {
-                    tris.push(t);
-                    tri_face.push(fi as u32);
-                }
-                Face::Quad([a, b, c, d]) => {
-                    let ac = (p(a) - p(c)).norm_squared();
-                    let bd = (p(b) - p(d)).norm_squared();
-                    let along_ac = match params.quad_split {
-                        QuadSplit::ShortDiagonal => ac <= bd,
-                        QuadSplit::LongDiagonal => ac > bd,
-                    };
-                    if along_ac {
-                        tris.extend([[a, b, c], [a, c, d]]);
-                        diagonals.push(ordered(a, c));
-                    } else {
-                        tris.extend([[a, b, d], [b, c, d]]);
-                        diagonals.push(ordered(b, d));
-                    }
-                    tri_face.extend([fi as u32, fi as u32]);
-                }
-            }
-        }
+        let (tris, tri_face) = mesh.triangulated_along(params.quad_split == QuadSplit::ShortDiagonal);
+        // A quad's two triangles are consecutive; the corners they share are its diagonal.
+        let diagonals: Vec<[u32; 2]> = tris
+            .windows(2)
+            .zip(tri_face.windows(2))
+            .filter(|(_, f)| f[0] == f[1])
+            .map(|(t, _)| {
+                let mut shared = t[0].iter().filter(|v| t[1].contains(v));
+                let (x, y) = (shared.next().copied().unwrap_or(0), shared.next().copied().unwrap_or(0));
+                ordered(x, y)
+            })
+            .collect();
 
         // Unique edges of the triangulation.
         let mut edge_of = std::collections::HashMap::new();
@@ -213,7 +197,7 @@ impl Tessellation {
         debug_assert_eq!(next_interior as usize, n_detail);
         // Coarse vertices on no face own nothing: give them no patch (they never
         // happen after validation of a garment, but an isolated vertex is legal).
-        let local = |i: u32, j: u32| (j * (n + 1) - j * (j.saturating_sub(1)) / 2 + i) as usize;
+        let local = |i: u32, j: u32| local_index(n, i, j);
 
         let mut indices = Vec::with_capacity(tris.len() * (n * n) as usize);
         for ti in 0..tris.len() {
@@ -357,9 +341,7 @@ impl Tessellation {
     /// The detail vertex at grid point `(i, j)` of triangle `t` (barycentric
     /// `(1 - (i+j)/n, i/n, j/n)` on its corners).
     pub fn grid_vertex(&self, t: usize, i: u32, j: u32) -> u32 {
-        let n = self.n;
-        let l = (j * (n + 1) - j * j.saturating_sub(1) / 2 + i) as usize;
-        self.grid[t * grid_len(n) + l]
+        self.grid[t * grid_len(self.n) + local_index(self.n, i, j)]
     }
 
     /// Detail indices of triangle `t` in local grid order.
@@ -453,6 +435,12 @@ impl Tessellation {
             *nrm = nrm.try_normalize(1e-20).unwrap_or_else(Vec3::zeros);
         }
     }
+}
+
+/// Index of grid point `(i, j)` in a triangle's local grid order (rows of constant `j`,
+/// `i` from 0 to `n − j`).
+pub(crate) fn local_index(n: u32, i: u32, j: u32) -> usize {
+    (j * (n + 1) - j * j.saturating_sub(1) / 2 + i) as usize
 }
 
 fn ordered(a: u32, b: u32) -> [u32; 2] {

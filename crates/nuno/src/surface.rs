@@ -125,13 +125,13 @@ impl GarmentSurface {
                 params.stretch_weight
             )));
         }
-        params.wrinkle.validate().map_err(|e| SceneError::Parameter(format!("wrinkle: {e}")))?;
+        params.wrinkle.validate().map_err(refine_err)?;
         let tess = Tessellation::new(coarse_rest, params.tessellation).map_err(refine_err)?;
         let mut coarse_normals = Vec::new();
         tess.coarse_normals(&coarse_rest.positions, &mut coarse_normals);
         let mut pn = PnSurface::default();
         tess.evaluate(&coarse_rest.positions, &coarse_normals, &mut pn).map_err(refine_err)?;
-        let wrinkles = Wrinkles::new(&tess, &pn).map_err(|e| SceneError::Parameter(format!("wrinkle: {e}")))?;
+        let wrinkles = Wrinkles::new(&tess, &pn).map_err(refine_err)?;
         Ok(GarmentSurface {
             penetration: Penetration::new(&tess),
             wrinkles,
@@ -179,7 +179,7 @@ impl GarmentSurface {
         report.wrinkle = timed(stats, Stage::Wrinkle, || {
             self.wrinkles.step(&self.tess, &self.pn, &self.stress, floor, dt_s, &self.params.wrinkle)
         })
-        .map_err(|e| SceneError::Parameter(format!("wrinkle: {e}")))?;
+        .map_err(refine_err)?;
         timed(stats, Stage::Normals, || self.wrinkles.shade(&self.tess, &self.pn, &self.params.wrinkle));
         self.last = report;
         Ok(report)
@@ -247,6 +247,7 @@ impl GarmentSurface {
     }
 }
 
+/// Refinement and wrinkle errors (one type, `nuno_refine::RefineError`) as scene errors.
 fn refine_err(e: nuno_refine::RefineError) -> SceneError {
     SceneError::Parameter(format!("surface: {e}"))
 }
