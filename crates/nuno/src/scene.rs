@@ -396,12 +396,7 @@ impl Scene {
                 let x = &g.cloth.state().x;
                 g.cache.update(surface, &start_view, x, &mut g.oracle, self.epoch);
                 g.cache.refresh(surface, &start_view, x);
-                // Far particles get a cheap lower bound; near ones are classified.
-                for (i, b) in g.distance_bound.iter_mut().enumerate() {
-                    let rough = g.cache.vertex_distance(i) - g.longest_edge;
-                    *b =
-                        if rough > 0.02 { rough } else { g.cache.query(surface, &start_view, i, x[i]).signed_distance };
-                }
+                distance_bounds(&g.cache, surface, &start_view, x, g.longest_edge, &mut g.distance_bound);
             });
             g.follow_weight.clear();
             g.follow_weight.extend(g.anchors.iter().map(|a| params.follow.weight(a.distance())));
@@ -444,7 +439,13 @@ impl Scene {
                 timed(&mut stats, Stage::Record, || record(g, &view));
             }
             if let Some(ds) = g.detail_surface.as_mut() {
+                // Where the particles ended the frame, for which faces touch the body.
+                timed(&mut stats, Stage::Penetration, || {
+                    let x = &g.cloth.state().x;
+                    distance_bounds(&g.cache, &g.collision_surface, &view, x, g.longest_edge, &mut g.distance_bound);
+                });
                 let body = BodyContext {
+                    coarse_distance: &g.distance_bound,
                     surface: &g.collision_surface,
                     view,
                     nearest: g.cache.nearest(),
@@ -643,6 +644,23 @@ fn build_garment(
         kinematic: Vec::with_capacity(n),
         surface_report: SurfaceReport::default(),
     })
+}
+
+/// Each particle's distance to the body into `out` (m): classified (signed) within
+/// about 2 cm of it, beyond that a cheap lower bound (nearest-vertex distance less the
+/// longest edge).
+fn distance_bounds(
+    cache: &NearestCache,
+    surface: &BodySurface,
+    view: &BodyView<'_>,
+    x: &[Vec3],
+    longest_edge: f32,
+    out: &mut [f32],
+) {
+    for (i, b) in out.iter_mut().enumerate() {
+        let rough = cache.vertex_distance(i) - longest_edge;
+        *b = if rough > 0.02 { rough } else { cache.query(surface, view, i, x[i]).signed_distance };
+    }
 }
 
 /// Records every particle's anchor on this frame's body, for the next frame.

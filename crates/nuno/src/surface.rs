@@ -64,6 +64,9 @@ pub struct BodyContext<'a> {
     pub view: BodyView<'a>,
     /// Per coarse vertex, its cached nearest body vertex.
     pub nearest: &'a [u32],
+    /// Per coarse vertex, its distance to the body (m, negative inside) or, far from
+    /// it, a lower bound: which coarse faces touch the body.
+    pub coarse_distance: &'a [f32],
     /// Which side test classifies points.
     pub inside_test: InsideTest,
     /// The farthest a body vertex moved since the last update (m); `f32::INFINITY`
@@ -111,7 +114,6 @@ pub struct GarmentSurface {
     params: SurfaceParams,
     coarse_normals: Vec<Vec3>,
     stress: Vec<[f32; 6]>,
-    coarse_distance: Vec<f32>,
     last: SurfaceReport,
 }
 
@@ -138,7 +140,6 @@ impl GarmentSurface {
             params,
             coarse_normals,
             stress: Vec::new(),
-            coarse_distance: vec![f32::INFINITY; tess.n_coarse()],
             last: SurfaceReport::default(),
             pn,
             tess,
@@ -164,14 +165,8 @@ impl GarmentSurface {
         let mut report = SurfaceReport::default();
         if let Some(body) = body {
             report.penetration = timed(stats, Stage::Penetration, || {
-                // Coarse distances decide which faces touch: exact near the body, the
-                // (larger) nearest-vertex distance far from it.
-                for (i, d) in self.coarse_distance.iter_mut().enumerate() {
-                    let c = locate(body.surface, &body.view, x[i], body.nearest[i], 0, body.inside_test);
-                    *d = c.signed_distance;
-                }
                 let mut probe = WalkProbe { body };
-                self.penetration.run(&self.tess, &self.pn, &self.coarse_distance, &mut probe, &self.params.penetration)
+                self.penetration.run(&self.tess, &self.pn, body.coarse_distance, &mut probe, &self.params.penetration)
             })
             .map_err(refine_err)?;
         }
