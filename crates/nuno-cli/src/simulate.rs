@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use nuno::body::bvh::Bvh;
-use nuno::mesh::obj::{ObjReadOptions, ObjWriteOptions, read_obj, write_obj_file};
+use nuno::mesh::obj::{ObjReadOptions, read_obj};
 use nuno::mesh::{LengthUnit, PolyMesh};
 use nuno::proximity::FollowPolicy;
 use nuno::{GarmentSpec, MotionSource, Scene, SceneParams, StageTable};
@@ -110,24 +110,11 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let frames = (seconds * 60.0).round() as u64;
     let bar = crate::progress(frames, "simulate");
     let mut table = StageTable::default();
-    let mut body_mesh = scene.body().skin.rest.clone();
     for k in 0..frames {
         let mut stats = scene.step(1.0 / 60.0)?;
         if args.every > 0 && k % u64::from(args.every) == 0 {
             let start = std::time::Instant::now();
-            body_mesh.positions.copy_from_slice(scene.body_positions());
-            write_obj_file(&args.out.join(format!("body_{k:05}.obj")), &body_mesh, ObjWriteOptions::default())?;
-            for (gi, g) in scene.garments().iter().enumerate() {
-                if write_coarse {
-                    let mut coarse = g.cage.mesh.clone();
-                    coarse.positions.copy_from_slice(g.positions());
-                    let path = args.out.join(format!("coarse{gi}_{k:05}.obj"));
-                    write_obj_file(&path, &coarse, ObjWriteOptions::default())?;
-                }
-                if let (true, Some(ds)) = (write_detail, g.detail_surface()) {
-                    ds.write_obj(&args.out.join(format!("detail{gi}_{k:05}.obj")))?;
-                }
-            }
+            nuno::demo::write_scene_frame(&scene, &args.out, k as u32, write_coarse, write_detail)?;
             stats.add(nuno::Stage::Export, start.elapsed().as_secs_f64());
         }
         table.push(&stats);

@@ -171,35 +171,50 @@ impl TryOnDemo {
         let mut scene = self.scene()?;
         let mut table = StageTable::default();
         let mut files = Vec::new();
-        let mut body_mesh = scene.body().skin.rest.clone();
         for k in 0..self.frames {
             let mut stats = scene.step(1.0 / 60.0)?;
             if let Some(dir) = &self.out_dir {
-                timed(&mut stats, Stage::Export, || -> Result<(), nuno_mesh::MeshError> {
-                    body_mesh.positions.copy_from_slice(scene.body_positions());
-                    let p = frame_path(dir, "body", k);
-                    write_obj_file(&p, &body_mesh, ObjWriteOptions::default())?;
-                    files.push(p);
-                    for (gi, g) in scene.garments().iter().enumerate() {
-                        let mut coarse = g.cage.mesh.clone();
-                        coarse.positions.copy_from_slice(g.positions());
-                        let p = frame_path(dir, &format!("coarse{gi}"), k);
-                        write_obj_file(&p, &coarse, ObjWriteOptions::default())?;
-                        files.push(p);
-                        if let Some(ds) = g.detail_surface() {
-                            let p = frame_path(dir, &format!("detail{gi}"), k);
-                            ds.write_obj(&p)?;
-                            files.push(p);
-                        }
-                    }
-                    Ok(())
-                })?;
+                let written = timed(&mut stats, Stage::Export, || write_scene_frame(&scene, dir, k, true, true))?;
+                files.extend(written);
             }
             table.push(&stats);
             on_frame(k);
         }
         Ok((table, files))
     }
+}
+
+/// Writes frame `frame` of `scene` as OBJ files into `dir`: the posed body
+/// (`body_…`), each garment's coarse cage (`coarseN_…`, if `coarse`) and detail surface
+/// with shading normals (`detailN_…`, if `detail` and the garment has one). Returns the
+/// paths written.
+pub fn write_scene_frame(
+    scene: &crate::Scene,
+    dir: &Path,
+    frame: u32,
+    coarse: bool,
+    detail: bool,
+) -> Result<Vec<PathBuf>, nuno_mesh::MeshError> {
+    let mut files = Vec::new();
+    let mut body = scene.body().skin.rest.clone();
+    body.positions.copy_from_slice(scene.body_positions());
+    files.push(frame_path(dir, "body", frame));
+    write_obj_file(&files[0], &body, ObjWriteOptions::default())?;
+    for (gi, g) in scene.garments().iter().enumerate() {
+        if coarse {
+            let mut cage = g.cage.mesh.clone();
+            cage.positions.copy_from_slice(g.positions());
+            let p = frame_path(dir, &format!("coarse{gi}"), frame);
+            write_obj_file(&p, &cage, ObjWriteOptions::default())?;
+            files.push(p);
+        }
+        if let (true, Some(ds)) = (detail, g.detail_surface()) {
+            let p = frame_path(dir, &format!("detail{gi}"), frame);
+            ds.write_obj(&p)?;
+            files.push(p);
+        }
+    }
+    Ok(files)
 }
 
 /// `dir/<stem>_00042.obj`.
