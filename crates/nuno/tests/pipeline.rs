@@ -8,18 +8,22 @@
 //! `target/test-output/pipeline/report.txt` and docs/pipeline.md.
 //!
 //! FIXME(acceptance): the issue asks for depth ≤ 2 mm and strain ≤ 10% after every
-//! frame. Measured today (docs/pipeline.md): the pencil and long skirts in a walk meet
-//! the depth bound on every frame; tight garments do not (pants 18 mm and the blouse
-//! 23 mm at their worst frames, where the crotch and armpits fold under skinning), a
-//! pencil skirt cannot follow a run, and the dance tears the long skirt. Strain peaks
-//! at 11–59% in the walk. The assertions hold today's values so that a regression
-//! fails; tighten them as the pipeline improves. `NUNO_MEASURE_ONLY=1` prints without
-//! asserting the depth and strain bounds.
+//! frame. Measured today (docs/pipeline.md): the pencil skirt in the walk meets every
+//! bound, the long skirt in the walk the depth bound; the pants (9.1 mm) and the blouse
+//! (13.4 mm) miss it where skinning folds the crotch and armpits, a pencil skirt cannot
+//! follow a run, and the dance tears the long skirt. Strain peaks at 12–42% in the walk
+//! outside the pencil skirt. For skirts the test measures how much more girth the legs
+//! demand than the skirt has ([`girth_demand`]): over 10% at full stride for the long
+//! skirt in the walk and the pencil skirt in the run, so there the strain bound cannot
+//! be met by a skirt that stays where it hangs. The assertions hold today's values so
+//! that a regression fails; tighten them as the pipeline improves.
+//! `NUNO_MEASURE_ONLY=1` prints without asserting the depth and strain bounds.
 
 use std::fmt::Write as _;
 
 use nuno::body::bvh::Bvh;
 use nuno::mesh::LengthUnit;
+use nuno::mesh::Vec3;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
 use nuno::proximity::BodyView;
 use nuno::{GarmentSpec, MotionSource, Scene, SceneParams};
@@ -38,6 +42,10 @@ struct Outcome {
     /// Disagreements where the two closest points are equally near (within 1 mm): two
     /// limbs equidistant from the particle.
     cache_ties: usize,
+    /// Skirts: the largest girth the legs demanded of a horizontal ring of the skirt
+    /// (see [`girth_demand`]), and the frames over 10% strain where it exceeded 10%.
+    worst_girth_demand: f32,
+    frames_strained_by_girth: usize,
     ms_per_frame: f64,
 }
 
@@ -66,8 +74,11 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         worst_attached_strain: 0.0,
         cache_agree: (0, 0),
         cache_ties: 0,
+        worst_girth_demand: f32::NEG_INFINITY,
+        frames_strained_by_girth: 0,
         ms_per_frame: 0.0,
     };
+    let skirt = garment.contains("skirt");
     let start = std::time::Instant::now();
     for f in 0..frames {
         let st = scene.step(1.0 / 60.0).unwrap_or_else(|e| panic!("{clip} {garment} frame {f}: {e}"));
@@ -87,6 +98,11 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
                 let strain = (x[s.j as usize] - x[s.i as usize]).norm() / s.rest_length_m - 1.0;
                 o.worst_attached_strain = o.worst_attached_strain.max(strain);
             }
+        }
+        if skirt {
+            let demand = girth_demand(&g.cage.mesh.positions, &x, g.collision_surface.vertices(), &body_now);
+            o.worst_girth_demand = o.worst_girth_demand.max(demand);
+            o.frames_strained_by_girth += usize::from(st.max_strain > 0.10 && demand > 0.10);
         }
         for (i, a) in g.attached() {
             let d = (a.place(&g.collision_surface, &view) - x[*i as usize]).norm() * 1e3;
@@ -109,6 +125,70 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
     }
     o.ms_per_frame = start.elapsed().as_secs_f64() * 1e3 / frames as f64;
     o
+}
+
+/// How much longer than the skirt's own girth a horizontal ring of it would have to be
+/// to go round the body parts it collides with, at worst over its height: for each
+/// 3 cm band of the cage's rest heights, the convex-hull perimeter of the body's
+/// collision-region vertices within 1 cm of the band's current mean height, over the
+/// hull perimeter of the band at rest, less one. A closed horizontal loop around a set
+/// is at least as long as the set's convex hull, so where this exceeds 10% a ring of
+/// the skirt at that height is stretched by more than 10% on average, whatever the
+/// simulation does, unless the skirt rides up. (Bands whose rest hull is under 80% of
+/// the median band's, the partial rings at an attached waistband, are skipped.)
+fn girth_demand(rest: &[Vec3], now: &[Vec3], region: &[u32], body: &[Vec3]) -> f32 {
+    let (lo, hi) = rest.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), p| (l.min(p.y), h.max(p.y)));
+    let mut bands = Vec::new();
+    let mut y = lo + 0.015;
+    while y < hi {
+        let members: Vec<usize> = (0..rest.len()).filter(|&i| (rest[i].y - y).abs() < 0.015).collect();
+        if members.len() >= 6 {
+            let girth = hull_perimeter(members.iter().map(|&i| [rest[i].x, rest[i].z]).collect());
+            bands.push((members, girth));
+        }
+        y += 0.03;
+    }
+    let mut girths: Vec<f32> = bands.iter().map(|b| b.1).collect();
+    girths.sort_by(f32::total_cmp);
+    let median = girths.get(girths.len() / 2).copied().unwrap_or(0.0);
+    let mut worst = f32::NEG_INFINITY;
+    for (members, girth) in bands.iter().filter(|b| b.1 >= 0.8 * median) {
+        let height = members.iter().map(|&i| now[i].y).sum::<f32>() / members.len() as f32;
+        let slab: Vec<[f32; 2]> = region
+            .iter()
+            .map(|&v| body[v as usize])
+            .filter(|p| (p.y - height).abs() < 0.01)
+            .map(|p| [p.x, p.z])
+            .collect();
+        if slab.len() >= 12 {
+            worst = worst.max(hull_perimeter(slab) / girth - 1.0);
+        }
+    }
+    worst
+}
+
+/// Perimeter of the convex hull of points in a plane (monotone chain).
+fn hull_perimeter(mut p: Vec<[f32; 2]>) -> f32 {
+    if p.len() < 3 {
+        return 0.0;
+    }
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let turn = |o: [f32; 2], a: [f32; 2], b: [f32; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    let mut hull: Vec<[f32; 2]> = Vec::new();
+    for pass in [p.clone(), p.into_iter().rev().collect()] {
+        let start = hull.len();
+        for q in pass {
+            while hull.len() >= start + 2 && turn(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    let n = hull.len();
+    (0..n)
+        .map(|k| ((hull[(k + 1) % n][0] - hull[k][0]).powi(2) + (hull[(k + 1) % n][1] - hull[k][1]).powi(2)).sqrt())
+        .sum()
 }
 
 #[test]
@@ -141,6 +221,15 @@ fn garments_ride_real_motion() {
             o.cache_ties,
             o.ms_per_frame
         );
+        let line = if o.worst_girth_demand.is_finite() {
+            format!(
+                "{line}; the legs demanded up to {:.1}% more girth than the skirt has ({} of the frames over 10% strain demanded more than 10%)",
+                100.0 * o.worst_girth_demand,
+                o.frames_strained_by_girth
+            )
+        } else {
+            line
+        };
         eprintln!("{line}");
         let _ = writeln!(report, "{line}");
         assert!(o.worst_attach_mm < 5.0, "{line}");
