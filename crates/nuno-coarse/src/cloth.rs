@@ -313,16 +313,34 @@ impl Cloth {
 /// 8 mm per substep) keeps the walk's gains and runs the dance through.
 const MAX_SLIDE_M: f32 = 0.001;
 
+/// The part of a strain correction `c` a particle touching a surface with outward
+/// normal `n` may take (zero normal: a free particle, all of it): all of it when it
+/// lifts the particle off or runs along the surface, else only its tangential part, at
+/// most [`MAX_SLIDE_M`] (the cloth slides on the body, never into it).
+fn held_move(c: Vec3, n: Vec3) -> Vec3 {
+    let into = c.dot(&n);
+    if into >= 0.0 {
+        return c;
+    }
+    let slide = c - into * n;
+    let l = slide.norm();
+    if l > MAX_SLIDE_M { slide * (MAX_SLIDE_M / l) } else { slide }
+}
+
 /// Provot-style strain limiting over structural springs; returns corrections made.
 ///
 /// `held` gives, per particle, the outward normal of the surface it touches (zero for a
-/// free particle). A spring with one held end is corrected by its free end alone, so
-/// nothing is pushed back into the body. A spring with both ends held on one surface
-/// (normals within 90°) slides both along it (the correction's normal part removed,
-/// at most [`MAX_SLIDE_M`] per correction): holding both left every such spring as
-/// stretched as the body made it, and these were the peak strains of every garment on
-/// CMU 02_01 (the long skirt's 46%). Ends on two surfaces facing each other (a pair
-/// squeezed between the legs) stay held.
+/// free particle). A held end is a one-sided constraint ([`held_move`]): it takes its
+/// share of a correction in full where that lifts it off or runs along its surface,
+/// and only the tangential part (a slide of at most [`MAX_SLIDE_M`]) where it would
+/// push it in; what it cannot take goes to a free other end. So cloth wrapped round a
+/// limb (ends on opposite sides, each correction pointing into its surface) slides
+/// round it, and cloth bridging a crease (ends on surfaces facing each other, each
+/// correction lifting it off) straightens across it. Before, a held end took nothing
+/// unless both ends lay on one surface, and those held pairs carried the peak strains:
+/// on CMU 02_01 the pants' crotch (a thigh particle and a buttock particle with
+/// normals facing, 11.6%, 14 frames over 10% → 10.1%, 1 frame) and the blouse (25.6%,
+/// 98 frames → 16.7%, 72); the run's deepest particle 15.5 → 6.4 mm.
 fn limit_strain(model: &ClothModel, state: &mut State, limit: StrainLimit, held: Option<&[Vec3]>) -> u64 {
     let inv_mass = model.inv_mass();
     let normal_at = |i: usize| held.map_or(Vec3::zeros(), |h| h[i]);
@@ -331,13 +349,7 @@ fn limit_strain(model: &ClothModel, state: &mut State, limit: StrainLimit, held:
         let mut any = false;
         for s in model.springs.iter().take(model.n_structural()) {
             let (i, j) = (s.i as usize, s.j as usize);
-            let (ni, nj) = (normal_at(i), normal_at(j));
-            let (held_i, held_j) = (ni != Vec3::zeros(), nj != Vec3::zeros());
-            // Both on one surface (normals within 90°): they may slide. Between two
-            // surfaces facing each other (a pair squeezed between the legs) they stay.
-            let both = held_i && held_j && ni.dot(&nj) > 0.0;
-            let wi = if held_i && !both { 0.0 } else { inv_mass[i] };
-            let wj = if held_j && !both { 0.0 } else { inv_mass[j] };
+            let (wi, wj) = (inv_mass[i], inv_mass[j]);
             let w = wi + wj;
             if w == 0.0 {
                 continue;
@@ -350,28 +362,30 @@ fn limit_strain(model: &ClothModel, state: &mut State, limit: StrainLimit, held:
             }
             let dir = d / l;
             let excess = (l - max_l) * dir;
-            // Along the surface only, for a held end (zero normal: unchanged).
-            let slide = |v: Vec3, n: Vec3| v - v.dot(&n) * n;
-            let cap = |v: Vec3| {
-                let l = v.norm();
-                if l > MAX_SLIDE_M { v * (MAX_SLIDE_M / l) } else { v }
-            };
-            let (mut di, mut dj) = ((wi / w) * excess, -(wj / w) * excess);
-            if both {
-                (di, dj) = (cap(slide(di, ni)), cap(slide(dj, nj)));
+            let (ni, nj) = (normal_at(i), normal_at(j));
+            let (mut di, mut dj) = (held_move((wi / w) * excess, ni), held_move(-(wj / w) * excess, nj));
+            // What a held end could not take, a free end takes (before held ends took
+            // any, the free end took it all).
+            let missing = (l - max_l) - (di - dj).dot(&dir);
+            if missing > 0.0 {
+                if ni == Vec3::zeros() && wi > 0.0 {
+                    di += missing * dir;
+                } else if nj == Vec3::zeros() && wj > 0.0 {
+                    dj -= missing * dir;
+                }
+            }
+            if di == Vec3::zeros() && dj == Vec3::zeros() {
+                continue;
             }
             state.x[i] += di;
             state.x[j] += dj;
             // Remove the separating relative velocity, so the correction does not undo
-            // itself in the next substep.
+            // itself in the next substep (never into a held end's surface).
             let sep = (state.v[j] - state.v[i]).dot(&dir);
             if sep > 0.0 {
-                let (mut vi, mut vj) = ((wi / w) * sep * dir, -(wj / w) * sep * dir);
-                if both {
-                    (vi, vj) = (slide(vi, ni), slide(vj, nj));
-                }
-                state.v[i] += vi;
-                state.v[j] += vj;
+                let into = |v: Vec3, n: Vec3| if v.dot(&n) < 0.0 { v - v.dot(&n) * n } else { v };
+                state.v[i] += into((wi / w) * sep * dir, ni);
+                state.v[j] += into(-(wj / w) * sep * dir, nj);
             }
             corrections += 1;
             any = true;

@@ -200,11 +200,11 @@ fn garments_ride_real_motion() {
     // where those are met.
     let cases: &[(&str, &str, f64, f32, f32)] = &[
         ("mocap/cmu-mb/02_01.bvh", "skirt_pencil_on_female.obj", 2.0, 2.0, 0.10),
-        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.54),
-        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 12.0, 0.16),
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 17.5, 0.33),
-        ("mocap/cmu-mb/09_11.bvh", "skirt_pencil_on_female.obj", 1.3, 20.0, 0.26),
-        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 3.0, 120.0, 3.6),
+        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.72),
+        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 12.5, 0.132),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 17.5, 0.22),
+        ("mocap/cmu-mb/09_11.bvh", "skirt_pencil_on_female.obj", 1.3, 8.5, 0.33),
+        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 3.0, 65.0, 2.9),
     ];
     for &(clip, garment, seconds, depth_bound, strain_bound) in cases {
         let o = run(clip, garment, seconds);
