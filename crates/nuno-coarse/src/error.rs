@@ -23,6 +23,16 @@ pub enum CoarseError {
         /// How many particles there are.
         n_particles: usize,
     },
+    /// Two particles cannot be tied (the same particle, or coincident at rest).
+    #[error("particles {a} and {b} cannot be tied: {reason}")]
+    BadTie {
+        /// First particle.
+        a: u32,
+        /// Second particle.
+        b: u32,
+        /// Why.
+        reason: &'static str,
+    },
     /// The simulation blew up and halving the step did not help.
     #[error(
         "simulation blew up at t = {time_s:.4} s ({cause}) even after halving the step {halvings} times; \

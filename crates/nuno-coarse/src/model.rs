@@ -222,6 +222,62 @@ impl ClothModel {
         self.omega_max = self.max_angular_frequency_at(&self.rest_directions);
     }
 
+    /// Ties particles in pairs with structural springs: a closure, the two edges of a
+    /// buttoned front that the mesh leaves apart. Each tie's rest length is the pair's
+    /// distance in `rest` (the rest shape given to [`ClothModel::from_mesh`]); it stands
+    /// for the mean of the two particles' areas, so its constant is capped at
+    /// [`Material::max_stiffness_ratio`] × the stretch modulus like any short spring,
+    /// and the strain limiter holds it like the mesh's edges. Pairs already joined by a
+    /// structural spring are skipped; returns how many ties were added.
+    pub fn tie(&mut self, rest: &[Vec3], pairs: &[[u32; 2]]) -> Result<usize, CoarseError> {
+        let n_particles = self.n_particles();
+        if rest.len() != n_particles {
+            return Err(CoarseError::NoSuchParticle { index: rest.len().min(n_particles), n_particles });
+        }
+        let n_structural = self.n_structural();
+        let joined = |a: u32, b: u32, springs: &[Spring]| {
+            springs[..n_structural].iter().any(|s| (s.i, s.j) == (a, b) || (s.i, s.j) == (b, a))
+        };
+        let mut ties = Vec::new();
+        for &[a, b] in pairs {
+            for v in [a, b] {
+                if v as usize >= n_particles {
+                    return Err(CoarseError::NoSuchParticle { index: v as usize, n_particles });
+                }
+            }
+            if a == b {
+                return Err(CoarseError::BadTie { a, b, reason: "a particle cannot be tied to itself" });
+            }
+            let d = rest[b as usize] - rest[a as usize];
+            let l = d.norm();
+            if !(l > 1e-6) {
+                return Err(CoarseError::BadTie { a, b, reason: "they coincide at rest (merge them instead)" });
+            }
+            if joined(a, b, &self.springs) || ties.iter().any(|(s, _): &(Spring, Vec3)| (s.i, s.j) == (a, b)) {
+                continue;
+            }
+            let spring = Spring {
+                i: a,
+                j: b,
+                rest_length_m: l,
+                k_stretch: 0.0,
+                k_compress: 0.0,
+                c_stretch: 0.0,
+                c_compress: 0.0,
+                area_m2: 0.5 * (self.area[a as usize] + self.area[b as usize]),
+                kind: SpringKind::Structural,
+            };
+            ties.push((spring, d / l));
+        }
+        let added = ties.len();
+        // Structural springs come first: the ties go at the end of them.
+        let at = n_structural;
+        self.rest_directions.splice(at..at, ties.iter().map(|t| t.1));
+        self.springs.splice(at..at, ties.into_iter().map(|t| t.0));
+        self.refresh_constants();
+        Ok(added)
+    }
+
     /// Number of structural springs: they come first in [`ClothModel::springs`].
     pub fn n_structural(&self) -> usize {
         self.springs.iter().take_while(|s| s.kind == SpringKind::Structural).count()

@@ -265,3 +265,69 @@ fn strain_limit_slides_cloth_held_on_a_surface() {
     assert!(report.max_strain <= 0.10, "held cloth slides back within the limit: {}", report.max_strain);
     assert!(cloth.state().x.iter().all(|p| p.y == 0.0), "nothing moved off the surface");
 }
+
+/// Two 0.2 m panels side by side, 1 cm apart, the left one pinned along its far edge;
+/// `tie` joins them along the gap or not.
+fn two_panels(tie: bool) -> (Cloth, usize) {
+    let (n, size) = (4u32, 0.2f32);
+    let left = shapes::grid(n, n, size, size, 0.0);
+    let right = shapes::grid(n, n, size, size, 0.0);
+    let per = left.positions.len() as u32;
+    let mut positions: Vec<Vec3> = left.positions.iter().map(|p| p - Vec3::new(0.105, 0.0, 0.0)).collect();
+    positions.extend(right.positions.iter().map(|p| p + Vec3::new(0.105, 0.0, 0.0)));
+    let mut faces = left.faces.clone();
+    faces.extend(right.faces.iter().map(|f| {
+        let mut f = *f;
+        f.vertices_mut().iter_mut().for_each(|v| *v += per);
+        f
+    }));
+    let mesh = PolyMesh::new(positions, faces);
+    let mut m = model_of(&mesh, &Material::default());
+    let idx = |i: u32, k: u32| k * (n + 1) + i;
+    if tie {
+        let pairs: Vec<[u32; 2]> = (0..=n).map(|k| [idx(n, k), per + idx(0, k)]).collect();
+        let structural = m.n_structural();
+        assert_eq!(m.tie(&mesh.positions, &pairs).expect("valid"), 5);
+        assert_eq!(m.n_structural(), structural + 5, "ties are structural springs");
+        assert_eq!(m.tie(&mesh.positions, &pairs).expect("valid"), 0, "tying twice adds nothing");
+    }
+    for k in 0..=n {
+        m.set_kinematic(idx(0, k) as usize, true).expect("exists");
+    }
+    let state = State::at_rest(mesh.positions.clone());
+    let right_far = (per + idx(n, n / 2)) as usize;
+    (Cloth::new(m, state, SimParams::default()).expect("valid"), right_far)
+}
+
+#[test]
+fn tied_panels_hang_together() {
+    for tie in [false, true] {
+        let (mut cloth, far) = two_panels(tie);
+        for _ in 0..60 {
+            cloth.step(1.0 / 60.0, &mut NoHook).expect("stable");
+        }
+        let y = cloth.state().x[far].y;
+        let strain = cloth.model().strain_stats(&cloth.state().x).0;
+        if tie {
+            // Hanging from the left panel: the whole 0.41 m width below the pin line at
+            // most, every spring (the ties too) within the 10% bound.
+            assert!(y > -0.41 * 1.1, "tied: the right panel hangs ({y} m)");
+            assert!(strain < 0.10, "tied: strain {strain}");
+        } else {
+            assert!(y < -2.0, "untied: the right panel falls away (4.9 m in 1 s without drag; {y} m)");
+        }
+    }
+}
+
+#[test]
+fn bad_ties_are_errors_naming_the_particles() {
+    let g = shapes::grid(2, 2, 0.2, 0.2, 0.0);
+    let mut m = model_of(&g, &Material::default());
+    assert!(m.tie(&g.positions, &[[0, 99]]).is_err(), "no particle 99");
+    let same = m.tie(&g.positions, &[[3, 3]]).expect_err("a particle tied to itself");
+    assert!(same.to_string().contains("particles 3 and 3"), "{same}");
+    let mut coincident = g.positions.clone();
+    coincident[4] = coincident[0];
+    assert!(m.tie(&coincident, &[[0, 4]]).is_err(), "coincident at rest");
+    assert!(m.tie(&g.positions[..3], &[[0, 4]]).is_err(), "rest shape of the wrong size");
+}

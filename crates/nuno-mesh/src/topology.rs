@@ -1,6 +1,6 @@
 use std::collections::HashMap;
 
-use crate::{MeshError, PolyMesh};
+use crate::{MeshError, PolyMesh, Vec3};
 
 /// Marks "no face" in [`Topology::edge_faces`] (the missing side of a boundary edge).
 pub const NO_FACE: u32 = u32::MAX;
@@ -162,6 +162,69 @@ impl Topology {
             }
         }
         on
+    }
+
+    /// Pairs of boundary vertices that face each other across a gap in the surface: the
+    /// two edges of a front opening that overlap or nearly meet (a buttoned placket).
+    ///
+    /// For each boundary vertex, the nearest other boundary vertex within `max_gap_m`
+    /// that is far from it *along* the boundary (round its loop farther than four times
+    /// their distance, or on another loop); a pair is kept when the choice is mutual,
+    /// so each vertex is in at most one pair. Each pair is `[a, b]` with `a < b`, in
+    /// ascending order. Neighbours along one edge of the opening are never paired (the
+    /// way round between them is about their distance), and a hem's opposite sides are
+    /// farther apart than any gap of a closure.
+    pub fn closure_pairs(&self, positions: &[Vec3], max_gap_m: f32) -> Vec<[u32; 2]> {
+        // Per boundary vertex: its loop, and its distance from the loop's start along it.
+        let mut on_loop: Vec<(u32, usize, f32)> = Vec::new();
+        let mut loop_length = Vec::with_capacity(self.boundary_loops.len());
+        for (l, verts) in self.boundary_loops.iter().enumerate() {
+            let mut along = 0.0f32;
+            for (k, &v) in verts.iter().enumerate() {
+                if k > 0 {
+                    along += (positions[v as usize] - positions[verts[k - 1] as usize]).norm();
+                }
+                on_loop.push((v, l, along));
+            }
+            let closing = match (verts.first(), verts.last()) {
+                (Some(&a), Some(&b)) => (positions[a as usize] - positions[b as usize]).norm(),
+                _ => 0.0,
+            };
+            loop_length.push(along + closing);
+        }
+        let around = |a: &(u32, usize, f32), b: &(u32, usize, f32)| {
+            if a.1 != b.1 {
+                return f32::INFINITY;
+            }
+            let d = (a.2 - b.2).abs();
+            d.min(loop_length[a.1] - d)
+        };
+        let nearest: Vec<Option<usize>> = on_loop
+            .iter()
+            .map(|a| {
+                let pa = positions[a.0 as usize];
+                on_loop
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, b)| {
+                        let d = (positions[b.0 as usize] - pa).norm();
+                        (b.0 != a.0 && d <= max_gap_m && around(a, b) > 4.0 * d).then_some((k, d))
+                    })
+                    .min_by(|x, y| x.1.total_cmp(&y.1))
+                    .map(|(k, _)| k)
+            })
+            .collect();
+        let mut pairs: Vec<[u32; 2]> = nearest
+            .iter()
+            .enumerate()
+            .filter_map(|(k, &m)| {
+                let m = m?;
+                (nearest[m] == Some(k) && on_loop[k].0 < on_loop[m].0).then_some([on_loop[k].0, on_loop[m].0])
+            })
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        pairs
     }
 
     /// Number of connected components (over edges; isolated vertices count as one each).

@@ -23,7 +23,8 @@ mod stats;
 pub mod surface;
 
 pub use scene::{
-    Attachment, CageChoice, CollisionRegion, Garment, GarmentSpec, MotionSource, Scene, SceneError, SceneParams,
+    Attachment, CageChoice, Closures, CollisionRegion, Garment, GarmentSpec, MotionSource, Scene, SceneError,
+    SceneParams,
 };
 pub use stats::{FrameStats, Stage, StageTable, timed};
 pub use surface::{BodyContext, GarmentSurface, SurfaceParams, SurfaceReport};

@@ -57,11 +57,18 @@ pub enum CageChoice {
     Original,
 }
 
+/// How far below the top of the highest boundary loop [`Attachment::Auto`] still
+/// attaches (m): 6 cm takes a waistband whole and a neckline with its front dip (the
+/// shared blouse's neckline spans 0.46–0.52 m), and leaves the front opening and the
+/// hem that the same loop runs down to.
+const ATTACH_BAND_M: f32 = 0.06;
+
 /// Which particles hang on the body (follow their body point exactly).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum Attachment {
-    /// The highest boundary loop of the cage if it lies on the body at rest (mean
-    /// distance under 2.5 cm): the waistband of a skirt or pants, a blouse's neck.
+    /// The top band ([`ATTACH_BAND_M`], 6 cm) of the highest boundary loop of the cage,
+    /// if the loop lies on the body at rest (mean distance under 2.5 cm): the
+    /// waistband of a skirt or pants, a blouse's neck.
     #[default]
     Auto,
     /// None: the garment rests on the body by collision and friction alone.
@@ -69,6 +76,33 @@ pub enum Attachment {
     /// These garment (not cage) vertices, or the cage vertices nearest to them.
     Vertices(Vec<u32>),
 }
+
+/// Which openings of a garment are closed in simulation (buttoned, zipped).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Closures {
+    /// Openings whose two edges lie within [`CLOSURE_GAP_M`] of each other at rest
+    /// along at least [`CLOSURE_MIN_SPAN_M`] (a buttoned front): tied pair by pair
+    /// ([`Topology::closure_pairs`], [`nuno_coarse::ClothModel::tie`]). Shorter ones
+    /// stay open (the pencil skirt's back vent, 4 cm, which a stride opens).
+    #[default]
+    Auto,
+    /// No opening is closed.
+    None,
+}
+
+/// The widest gap between the two edges of an opening that [`Closures::Auto`] closes
+/// (m): the shared blouse's placket edges lie 6–12 mm apart, on the garment and on its
+/// decimated cage; the pencil skirt's vent opens from 7 mm to 24 mm over 13 cm, so
+/// with a wider bound its first 13 cm would read as a closure.
+pub const CLOSURE_GAP_M: f32 = 0.015;
+
+/// The shortest opening [`Closures::Auto`] closes (m), measured between the paired
+/// vertices farthest apart: the blouse's placket runs 36 cm, the pencil skirt's vent 4.
+pub const CLOSURE_MIN_SPAN_M: f32 = 0.10;
+
+/// How far apart two closure pairs may lie and still belong to one opening (m): two
+/// edges of a default cage (about 5 cm each; the blouse's pairs lie 4–8 cm apart).
+const CLOSURE_CHAIN_M: f32 = 0.10;
 
 /// Which parts of the body a garment collides with.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -102,6 +136,8 @@ pub struct GarmentSpec {
     pub attachment: Attachment,
     /// Which body parts it collides with.
     pub collision: CollisionRegion,
+    /// Which openings are closed.
+    pub closures: Closures,
     /// The visible surface (PN triangles, detail collision, wrinkles; method.md section
     /// 4). Default on; `None` simulates the coarse cloth only.
     pub surface: Option<SurfaceParams>,
@@ -118,6 +154,7 @@ impl GarmentSpec {
             sim: SimParams::default(),
             attachment: Attachment::Auto,
             collision: CollisionRegion::Auto,
+            closures: Closures::Auto,
             surface: Some(SurfaceParams::default()),
         }
     }
@@ -184,6 +221,8 @@ pub struct Garment {
     attachments: Attachments,
     /// The body parts it collides with, as a collision surface.
     pub collision_surface: BodySurface,
+    /// The cage vertex pairs tied to close its openings ([`Closures`]).
+    pub closures: Vec<[u32; 2]>,
     /// Joints of those parts.
     pub collision_joints: Vec<String>,
     oracle: Oracle,
@@ -500,6 +539,45 @@ impl Scene {
     }
 }
 
+/// The closure pairs of a cage (gap ≤ [`CLOSURE_GAP_M`]) grouped into openings (pairs
+/// within [`CLOSURE_CHAIN_M`] of each other chain into one), and of those the openings
+/// at least [`CLOSURE_MIN_SPAN_M`] long.
+fn long_closures(topo: &Topology, x: &[Vec3]) -> Vec<[u32; 2]> {
+    let pairs = topo.closure_pairs(x, CLOSURE_GAP_M);
+    let at = |k: usize| x[pairs[k][0] as usize];
+    // Union-find over the pairs (a few dozen at most).
+    let mut root: Vec<usize> = (0..pairs.len()).collect();
+    fn find(root: &mut [usize], k: usize) -> usize {
+        let mut r = k;
+        while root[r] != r {
+            r = root[r];
+        }
+        root[k] = r;
+        r
+    }
+    for a in 0..pairs.len() {
+        for b in a + 1..pairs.len() {
+            if (at(a) - at(b)).norm() < CLOSURE_CHAIN_M {
+                let (ra, rb) = (find(&mut root, a), find(&mut root, b));
+                root[ra] = rb;
+            }
+        }
+    }
+    let groups: Vec<usize> = (0..pairs.len()).map(|k| find(&mut root, k)).collect();
+    (0..pairs.len())
+        .filter(|&k| {
+            let members: Vec<usize> = (0..pairs.len()).filter(|&m| groups[m] == groups[k]).collect();
+            let span = members
+                .iter()
+                .flat_map(|&a| members.iter().map(move |&b| (a, b)))
+                .map(|(a, b)| (at(a) - at(b)).norm())
+                .fold(0.0f32, f32::max);
+            span >= CLOSURE_MIN_SPAN_M
+        })
+        .map(|k| pairs[k])
+        .collect()
+}
+
 fn build_garment(
     spec: GarmentSpec,
     body: &Body,
@@ -529,6 +607,11 @@ fn build_garment(
     let mut model = ClothModel::from_mesh(&cage.mesh, &cage_topology, &spec.material).map_err(coarse_err)?;
     let x0 = cage.mesh.positions.clone();
     let n = x0.len();
+    let closures = match spec.closures {
+        Closures::Auto => long_closures(&cage_topology, &x0),
+        Closures::None => Vec::new(),
+    };
+    model.tie(&x0, &closures).map_err(coarse_err)?;
 
     // The body parts this garment collides with.
     let strongest = |v: usize| {
@@ -607,7 +690,13 @@ fn build_garment(
                 .iter()
                 .max_by(|a, b| mean(a, &|v| x0[v as usize].y).total_cmp(&mean(b, &|v| x0[v as usize].y)))
                 .filter(|l| mean(l, &|v| anchors[v as usize].distance()) < 0.025)
-                .cloned()
+                .map(|l| {
+                    // Only its top band: an open front (a blouse's, a cardigan's) runs
+                    // the neckline's loop down to the hem, and gluing that to the body
+                    // held the front edges shut and pinned the hem to the hips.
+                    let top = l.iter().map(|&v| x0[v as usize].y).fold(f32::NEG_INFINITY, f32::max);
+                    l.iter().copied().filter(|&v| x0[v as usize].y >= top - ATTACH_BAND_M).collect()
+                })
                 .unwrap_or_default()
         }
     };
@@ -641,6 +730,7 @@ fn build_garment(
         cloth,
         attachments,
         collision_surface: surface,
+        closures,
         collision_joints,
         oracle,
         cache,

@@ -46,6 +46,9 @@ struct Outcome {
     /// (see [`girth_demand`]), and the frames over 10% strain where it exceeded 10%.
     worst_girth_demand: f32,
     frames_strained_by_girth: usize,
+    /// Closures (a buttoned front): how many pairs are tied, and their largest strain.
+    closures: usize,
+    worst_closure_strain: f32,
     ms_per_frame: f64,
 }
 
@@ -76,6 +79,8 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         cache_ties: 0,
         worst_girth_demand: f32::NEG_INFINITY,
         frames_strained_by_girth: 0,
+        closures: 0,
+        worst_closure_strain: 0.0,
         ms_per_frame: 0.0,
     };
     let skirt = garment.contains("skirt");
@@ -103,6 +108,11 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
             let demand = girth_demand(&g.cage.mesh.positions, &x, g.collision_surface.vertices(), &body_now);
             o.worst_girth_demand = o.worst_girth_demand.max(demand);
             o.frames_strained_by_girth += usize::from(st.max_strain > 0.10 && demand > 0.10);
+        }
+        o.closures = g.closures.len();
+        for &[a, b] in &g.closures {
+            let rest = (g.cage.mesh.positions[a as usize] - g.cage.mesh.positions[b as usize]).norm();
+            o.worst_closure_strain = o.worst_closure_strain.max((x[a as usize] - x[b as usize]).norm() / rest - 1.0);
         }
         for (i, a) in g.attached() {
             let d = (a.place(&g.collision_surface, &view) - x[*i as usize]).norm() * 1e3;
@@ -202,7 +212,7 @@ fn garments_ride_real_motion() {
         ("mocap/cmu-mb/02_01.bvh", "skirt_pencil_on_female.obj", 2.0, 2.0, 0.10),
         ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.72),
         ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 12.5, 0.132),
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 17.5, 0.22),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 16.5, 0.33),
         ("mocap/cmu-mb/09_11.bvh", "skirt_pencil_on_female.obj", 1.3, 8.5, 0.33),
         ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 3.0, 65.0, 2.9),
     ];
@@ -230,9 +240,22 @@ fn garments_ride_real_motion() {
         } else {
             line
         };
+        let line = if o.closures > 0 {
+            format!(
+                "{line}; {} closure pairs tied, strained at most {:.1}%",
+                o.closures,
+                100.0 * o.worst_closure_strain
+            )
+        } else {
+            line
+        };
         eprintln!("{line}");
         let _ = writeln!(report, "{line}");
         assert!(o.worst_attach_mm < 5.0, "{line}");
+        // The blouse's front is buttoned (its placket's edges lie 6–12 mm apart): tied,
+        // and held closed within the strain limit; nothing else has a closure.
+        assert_eq!(o.closures > 0, garment.contains("blouse"), "{line}");
+        assert!(o.worst_closure_strain < 0.10, "the front opens: {line}");
         // The skin may stretch the waistband or neckline; the springs between attached
         // particles stay within the strain limit (8%) plus what 8 projection passes
         // leave (before: the blouse's neckline 48% on this walk).
