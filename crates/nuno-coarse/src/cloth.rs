@@ -37,9 +37,19 @@ pub struct StepReport {
     pub recoveries: u32,
     /// Largest structural strain at the end of the step.
     pub max_strain: f32,
+    /// Structural springs stretched beyond [`OVERSTRETCHED`] at the end of the step:
+    /// no cloth stretches that far, so something (a body, a pin) is tearing it apart.
+    /// The step itself succeeded; this reports what it could not prevent.
+    pub overstretched: u32,
     /// CG iterations of the last substep (implicit integrator only).
     pub solver_iterations: u32,
 }
+
+/// The strain (dimensionless) past which a structural spring counts as overstretched
+/// in [`StepReport::overstretched`]: 0.5. Woven cloth tears at 20–30%; the strain
+/// limiter holds 8%, so a spring at 50% is held apart by something the cloth cannot
+/// resist (measured: the long skirt between the legs in the CMU 05_06 dance, 220%).
+pub const OVERSTRETCHED: f32 = 0.5;
 
 /// One simulated garment: model, state, integrator and the safety net around it.
 #[derive(Debug)]
@@ -221,6 +231,9 @@ impl Cloth {
             }
         }
         report.max_strain = self.model.strain_stats(&self.state.x).0;
+        if report.max_strain > OVERSTRETCHED {
+            report.overstretched = self.model.springs_over(&self.state.x, OVERSTRETCHED);
+        }
         report.solver_iterations = self.integrator.last_solver_iterations();
         Ok(report)
     }

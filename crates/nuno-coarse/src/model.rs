@@ -408,6 +408,17 @@ impl ClothModel {
         }
     }
 
+    /// How many structural springs are stretched beyond `strain` (dimensionless) in a
+    /// state.
+    pub fn springs_over(&self, x: &[Vec3], strain: f32) -> u32 {
+        let ratio = 1.0 + strain;
+        self.springs
+            .iter()
+            .take_while(|s| s.kind == SpringKind::Structural)
+            .filter(|s| (x[s.j as usize] - x[s.i as usize]).norm() > ratio * s.rest_length_m)
+            .count() as u32
+    }
+
     /// Largest stretch `(l − L) / L` over structural springs, and the mean absolute
     /// strain, for a state.
     pub fn strain_stats(&self, x: &[Vec3]) -> (f32, f32) {

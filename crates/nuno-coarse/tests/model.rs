@@ -331,3 +331,39 @@ fn bad_ties_are_errors_naming_the_particles() {
     assert!(m.tie(&coincident, &[[0, 4]]).is_err(), "coincident at rest");
     assert!(m.tie(&g.positions[..3], &[[0, 4]]).is_err(), "rest shape of the wrong size");
 }
+
+/// A sheet whose two pinned edges are pulled apart (kinematic particles at 1 m/s each
+/// way): the strain limiter cannot hold it, the step succeeds, and the report counts
+/// the overstretched springs; a hanging sheet reports none.
+#[test]
+fn a_sheet_torn_apart_is_reported_not_hidden() {
+    let g = shapes::grid(4, 2, 0.4, 0.2, 1.0);
+    let mut m = model_of(&g, &Material::default());
+    let mut state = State::at_rest(g.positions.clone());
+    for k in 0..=2u32 {
+        for (i, vx) in [(0u32, -1.0f32), (4, 1.0)] {
+            let p = (k * 5 + i) as usize;
+            m.set_kinematic(p, true).expect("exists");
+            state.v[p] = Vec3::new(vx, 0.0, 0.0);
+        }
+    }
+    let mut cloth = Cloth::new(m, state, SimParams::default()).expect("valid");
+    let mut last = None;
+    for _ in 0..12 {
+        last = Some(cloth.step(1.0 / 60.0, &mut NoHook).expect("a tear is not a blow-up"));
+    }
+    let report = last.expect("stepped");
+    assert!(report.max_strain > nuno_coarse::OVERSTRETCHED, "pulled 0.4 m apart: {}", report.max_strain);
+    assert!(report.overstretched > 0, "{report:?}");
+    assert_eq!(report.overstretched, cloth.model().springs_over(&cloth.state().x, nuno_coarse::OVERSTRETCHED));
+    // The same sheet pinned at one edge and left to hang reports nothing.
+    let mut hanging = model_of(&g, &Material::default());
+    for k in 0..=2u32 {
+        hanging.set_kinematic((k * 5) as usize, true).expect("exists");
+    }
+    let mut cloth = Cloth::new(hanging, State::at_rest(g.positions.clone()), SimParams::default()).expect("valid");
+    for _ in 0..30 {
+        let r = cloth.step(1.0 / 60.0, &mut NoHook).expect("stable");
+        assert_eq!(r.overstretched, 0, "{r:?}");
+    }
+}

@@ -223,6 +223,8 @@ pub struct Garment {
     pub collision_surface: BodySurface,
     /// The cage vertex pairs tied to close its openings ([`Closures`]).
     pub closures: Vec<[u32; 2]>,
+    /// Whether the last frame ended with springs overstretched (warned once per tear).
+    overstretched: bool,
     /// Joints of those parts.
     pub collision_joints: Vec<String>,
     oracle: Oracle,
@@ -480,6 +482,17 @@ impl Scene {
             stats.substeps += report.substeps;
             stats.recoveries += report.recoveries;
             stats.max_strain = stats.max_strain.max(report.max_strain);
+            stats.overstretched += report.overstretched;
+            if report.overstretched > 0 && !g.overstretched {
+                tracing::warn!(
+                    garment = %g.name,
+                    time_s = self.time_s,
+                    springs = report.overstretched,
+                    max_strain = report.max_strain,
+                    "the body is tearing the garment apart (springs stretched past 50%)"
+                );
+            }
+            g.overstretched = report.overstretched > 0;
             stats.reseeds += (g.cache.stats().reseeds - reseeds_before) as u32;
             if params.follow != FollowPolicy::None {
                 timed(&mut stats, Stage::Record, || record(g, &view));
@@ -731,6 +744,7 @@ fn build_garment(
         attachments,
         collision_surface: surface,
         closures,
+        overstretched: false,
         collision_joints,
         oracle,
         cache,

@@ -81,6 +81,10 @@ pub struct FrameStats {
     pub recoveries: u32,
     /// Largest coarse strain at the end of the frame.
     pub max_strain: f32,
+    /// Coarse springs stretched past [`nuno_coarse::OVERSTRETCHED`] (50%) at the end of
+    /// the frame, over all garments: the body is tearing a garment apart (the legs
+    /// through a skirt in a dance). Nothing blew up; the cloth is wrong there.
+    pub overstretched: u32,
 }
 
 impl FrameStats {
@@ -121,6 +125,7 @@ pub struct StageTable {
     reseeds: u64,
     recoveries: u64,
     max_strain: f32,
+    overstretched_frames: u64,
 }
 
 impl StageTable {
@@ -136,6 +141,12 @@ impl StageTable {
         self.reseeds += u64::from(f.reseeds);
         self.recoveries += u64::from(f.recoveries);
         self.max_strain = self.max_strain.max(f.max_strain);
+        self.overstretched_frames += u64::from(f.overstretched > 0);
+    }
+
+    /// Frames that ended with a garment overstretched ([`FrameStats::overstretched`]).
+    pub fn overstretched_frames(&self) -> u64 {
+        self.overstretched_frames
     }
 
     /// Frames added.
@@ -173,6 +184,10 @@ impl fmt::Display for StageTable {
             per(self.reseeds),
             self.recoveries,
             100.0 * self.max_strain
-        )
+        )?;
+        if self.overstretched_frames > 0 {
+            write!(f, "; {} frames with cloth stretched past 50% (torn by the body)", self.overstretched_frames)?;
+        }
+        Ok(())
     }
 }

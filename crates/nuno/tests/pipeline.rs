@@ -35,6 +35,8 @@ struct Outcome {
     frames_deeper_2mm: usize,
     worst_strain: f32,
     frames_strain_over_10pct: usize,
+    /// Frames that `FrameStats::overstretched` flagged (a spring past 50%).
+    frames_overstretched: usize,
     worst_attach_mm: f32,
     /// Largest strain of a spring between two attached particles.
     worst_attached_strain: f32,
@@ -73,6 +75,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         frames_deeper_2mm: 0,
         worst_strain: 0.0,
         frames_strain_over_10pct: 0,
+        frames_overstretched: 0,
         worst_attach_mm: 0.0,
         worst_attached_strain: 0.0,
         cache_agree: (0, 0),
@@ -89,6 +92,8 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         let st = scene.step(1.0 / 60.0).unwrap_or_else(|e| panic!("{clip} {garment} frame {f}: {e}"));
         o.worst_strain = o.worst_strain.max(st.max_strain);
         o.frames_strain_over_10pct += usize::from(st.max_strain > 0.10);
+        o.frames_overstretched += usize::from(st.overstretched > 0);
+        assert_eq!(st.overstretched > 0, st.max_strain > nuno::coarse::OVERSTRETCHED, "{clip} {garment} frame {f}");
         let depth = scene.penetration(0).into_iter().fold(0.0f32, f32::max) * 1e3;
         o.worst_depth_mm = o.worst_depth_mm.max(depth);
         o.frames_deeper_2mm += usize::from(depth > 2.0);
@@ -220,12 +225,13 @@ fn garments_ride_real_motion() {
         let o = run(clip, garment, seconds);
         let agree = 100.0 * o.cache_agree.0 as f64 / o.cache_agree.1.max(1) as f64;
         let line = format!(
-            "{clip} {garment}: {} frames; deepest {:.1} mm ({} frames deeper than 2 mm); peak strain {:.1}% ({} frames over 10%); attached within {:.2} mm; cache closest point within 5 mm of the oracle's for {agree:.2}% of {} near-body queries ({} of the misses equally near, within 1 mm); {:.1} ms/frame (test build, with the oracle checks)",
+            "{clip} {garment}: {} frames; deepest {:.1} mm ({} frames deeper than 2 mm); peak strain {:.1}% ({} frames over 10%, {} flagged overstretched past 50%); attached within {:.2} mm; cache closest point within 5 mm of the oracle's for {agree:.2}% of {} near-body queries ({} of the misses equally near, within 1 mm); {:.1} ms/frame (test build, with the oracle checks)",
             o.frames,
             o.worst_depth_mm,
             o.frames_deeper_2mm,
             100.0 * o.worst_strain,
             o.frames_strain_over_10pct,
+            o.frames_overstretched,
             o.worst_attach_mm,
             o.cache_agree.1,
             o.cache_ties,
@@ -252,6 +258,15 @@ fn garments_ride_real_motion() {
         eprintln!("{line}");
         let _ = writeln!(report, "{line}");
         assert!(o.worst_attach_mm < 5.0, "{line}");
+        // A tear is reported: never in the walk's pencil skirt (8% peak), on many
+        // frames of the dance (67 of 240), where the legs spread the long skirt to three
+        // times its girth.
+        if clip.contains("02_01") && garment.contains("pencil") {
+            assert_eq!(o.frames_overstretched, 0, "{line}");
+        }
+        if clip.contains("05_06") {
+            assert!(o.frames_overstretched >= 10, "the dance's tear is reported: {line}");
+        }
         // The blouse's front is buttoned (its placket's edges lie 6–12 mm apart): tied,
         // and held closed within the strain limit; nothing else has a closure.
         assert_eq!(o.closures > 0, garment.contains("blouse"), "{line}");
