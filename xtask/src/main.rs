@@ -59,6 +59,12 @@ fn main() -> anyhow::Result<()> {
             c.args(&rest);
             run(c)
         }
+        Some("spread") => {
+            let mut c = cargo();
+            c.args(["run", "--release", "-p", "nuno-eval", "--", "spread", "--out", "docs/pipeline"]);
+            c.args(&rest);
+            run(c)
+        }
         Some("bench") => {
             let mut c = cargo();
             c.args(["bench", "--workspace"]);
@@ -75,7 +81,7 @@ fn main() -> anyhow::Result<()> {
         }
         other => {
             eprintln!(
-                "usage: cargo xtask <ci | tidy | stability [--quick] | bench [ARGS] | golden [--bless] | assets>{}",
+                "usage: cargo xtask <ci | tidy | stability [--quick] | spread [--runs N] | bench [ARGS] | golden [--bless] | assets>{}",
                 other.map(|o| format!(" (unknown: {o})")).unwrap_or_default()
             );
             std::process::exit(2)

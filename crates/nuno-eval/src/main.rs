@@ -2,6 +2,7 @@
 //! speed/accuracy runs). It is a binary so that sweeps run optimised while xtask itself
 //! stays a tiny debug build.
 
+mod spread;
 mod stability;
 mod surface;
 
@@ -37,11 +38,26 @@ enum Command {
         #[arg(long, default_value_t = 2.0)]
         seconds: f64,
     },
+    /// The coarse acceptance runs repeated with the clip started a fraction of a
+    /// millisecond later each time: how far chaos alone moves their figures (needs the
+    /// shared data).
+    Spread {
+        /// Output folder (`spread.csv`, `spread.md`).
+        #[arg(long, default_value = "docs/pipeline")]
+        out: PathBuf,
+        /// Runs per case.
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// How much later each run starts the clip than the one before (ms).
+        #[arg(long, default_value_t = 0.25)]
+        offset_ms: f64,
+    },
 }
 
 fn main() -> anyhow::Result<()> {
     match Args::parse().command {
         Command::Stability { out, quick } => stability::run(&out, quick),
         Command::Surface { out, seconds } => surface::run(&out, seconds),
+        Command::Spread { out, runs, offset_ms } => spread::run(&out, runs, offset_ms),
     }
 }
