@@ -353,7 +353,9 @@ fn held_move(c: Vec3, n: Vec3) -> Vec3 {
 /// unless both ends lay on one surface, and those held pairs carried the peak strains:
 /// on CMU 02_01 the pants' crotch (a thigh particle and a buttock particle with
 /// normals facing, 11.6%, 14 frames over 10% → 10.1%, 1 frame) and the blouse (25.6%,
-/// 98 frames → 16.7%, 72); the run's deepest particle 15.5 → 6.4 mm.
+/// 98 frames → 16.7%, 72, with its whole neckline loop attached as it then was); the
+/// run's deepest particle 15.5 → 6.4 mm. Over seven runs with the clip started 0.25 ms
+/// apart (`nuno-eval spread`), frames over 10% fell for every garment.
 fn limit_strain(model: &ClothModel, state: &mut State, limit: StrainLimit, held: Option<&[Vec3]>) -> u64 {
     let inv_mass = model.inv_mass();
     let normal_at = |i: usize| held.map_or(Vec3::zeros(), |h| h[i]);

@@ -23,6 +23,16 @@ pub enum CoarseError {
         /// How many particles there are.
         n_particles: usize,
     },
+    /// A per-particle array has the wrong length.
+    #[error("{what} has {len} entries for {n_particles} particles")]
+    WrongLength {
+        /// What was given.
+        what: &'static str,
+        /// Its length.
+        len: usize,
+        /// How many particles there are.
+        n_particles: usize,
+    },
     /// Two particles cannot be tied (the same particle, or coincident at rest).
     #[error("particles {a} and {b} cannot be tied: {reason}")]
     BadTie {

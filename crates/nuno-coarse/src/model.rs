@@ -232,7 +232,7 @@ impl ClothModel {
     pub fn tie(&mut self, rest: &[Vec3], pairs: &[[u32; 2]]) -> Result<usize, CoarseError> {
         let n_particles = self.n_particles();
         if rest.len() != n_particles {
-            return Err(CoarseError::NoSuchParticle { index: rest.len().min(n_particles), n_particles });
+            return Err(CoarseError::WrongLength { what: "the rest shape to tie on", len: rest.len(), n_particles });
         }
         let n_structural = self.n_structural();
         let joined = |a: u32, b: u32, springs: &[Spring]| {

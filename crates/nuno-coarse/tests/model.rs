@@ -329,7 +329,8 @@ fn bad_ties_are_errors_naming_the_particles() {
     let mut coincident = g.positions.clone();
     coincident[4] = coincident[0];
     assert!(m.tie(&coincident, &[[0, 4]]).is_err(), "coincident at rest");
-    assert!(m.tie(&g.positions[..3], &[[0, 4]]).is_err(), "rest shape of the wrong size");
+    let short = m.tie(&g.positions[..3], &[[0, 4]]).expect_err("rest shape of the wrong size");
+    assert!(short.to_string().contains("3 entries for 9 particles"), "{short}");
 }
 
 /// A sheet whose two pinned edges are pulled apart (kinematic particles at 1 m/s each
@@ -365,5 +366,49 @@ fn a_sheet_torn_apart_is_reported_not_hidden() {
     for _ in 0..30 {
         let r = cloth.step(1.0 / 60.0, &mut NoHook).expect("stable");
         assert_eq!(r.overstretched, 0, "{r:?}");
+    }
+}
+
+/// A strip stretched 5% per collision pass, its left half touching a surface and its
+/// right half another. Facing each other (normals +x on the left, −x on the right: a
+/// crease the strip bridges), every correction lifts a held end off its surface, so
+/// the limiter takes the stretch out. Back to back (−x and +x: the strip wrapped round
+/// something between its halves), every correction would push the ends in, so none is
+/// made and the strip stays as stretched as it was put. Either way nothing moves into
+/// its surface.
+#[test]
+fn held_ends_lift_off_a_crease_but_never_go_in() {
+    struct Pull {
+        facing: bool,
+        put: Vec<Vec3>,
+    }
+    impl StepHook for Pull {
+        fn after_substep(&mut self, _t: f64, s: &mut State, c: &mut Vec<Contact>) {
+            let mid = 0.0;
+            for (i, x) in s.x.iter_mut().enumerate() {
+                *x = Vec3::new(1.05 * x.x, 0.0, x.z);
+                let left = x.x < mid;
+                let outward = if left == self.facing { Vec3::x() } else { -Vec3::x() };
+                c.push(Contact { particle: i as u32, normal: outward, surface_velocity: Vec3::zeros() });
+            }
+            self.put.clone_from(&s.x);
+        }
+    }
+    let g = shapes::grid(6, 1, 0.6, 0.1, 0.0);
+    for facing in [true, false] {
+        let m = model_of(&g, &Material::default());
+        let mut cloth = Cloth::new(m, State::at_rest(g.positions.clone()), SimParams::default()).expect("valid");
+        let mut hook = Pull { facing, put: Vec::new() };
+        let report = cloth.step(1.0 / 60.0, &mut hook).expect("stable");
+        for (i, (now, put)) in cloth.state().x.iter().zip(&hook.put).enumerate() {
+            // Into the surface: against the outward normal the hook reported.
+            let outward = if (put.x < 0.0) == facing { 1.0 } else { -1.0 };
+            assert!(outward * (now.x - put.x) >= -1e-6, "facing {facing}: particle {i} pushed in");
+        }
+        if facing {
+            assert!(report.max_strain <= 0.10, "a bridged crease straightens: {}", report.max_strain);
+        } else {
+            assert!(report.max_strain > 0.10, "wrapped cloth is not pulled through: {}", report.max_strain);
+        }
     }
 }
