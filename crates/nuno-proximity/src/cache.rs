@@ -103,6 +103,9 @@ pub struct Contact {
 pub struct NearestCache {
     nearest: Vec<u32>,
     alternate: Vec<u32>,
+    /// Per point, a triangle beyond its nearest vertex's one-ring that was nearer to
+    /// it at the last refresh (`u32::MAX`: none).
+    hint: Vec<u32>,
     last_distance: Vec<f32>,
     seeded: bool,
     params: CacheParams,
@@ -121,6 +124,7 @@ impl NearestCache {
         NearestCache {
             nearest: vec![0; n_points],
             alternate: vec![0; n_points],
+            hint: vec![u32::MAX; n_points],
             last_distance: vec![0.0; n_points],
             seeded: false,
             params,
@@ -202,6 +206,7 @@ impl NearestCache {
             self.point_neighbors = no_neighbors(points.len());
             self.nearest.resize(points.len(), 0);
             self.alternate.resize(points.len(), 0);
+            self.hint.resize(points.len(), u32::MAX);
             self.last_distance.resize(points.len(), 0.0);
             self.seeded = false;
         }
@@ -305,6 +310,18 @@ impl NearestCache {
             self.last_distance[i] = best.1.sqrt();
             // The runner-up (another basin, if any) becomes the alternate hypothesis.
             self.alternate[i] = found[1..].iter().find(|x| x.0 != best.0 && x.0 != u32::MAX).map_or(best.0, |x| x.0);
+        }
+        for (i, &p) in points.iter().enumerate() {
+            // Only for points outside: a point inside is pushed out along the answer it
+            // has, and a nearer face found for it sends it out elsewhere. The dance's
+            // torn skirt, deepest particle, median of seven runs: 70 mm without hints,
+            // 121 mm hinting every point, 82 mm hinting the points outside (the walks
+            // are the same either way).
+            let near = self.last_distance[i] < HINT_WITHIN_M;
+            self.hint[i] = u32::MAX;
+            if near && !self.query(surface, view, i, p).inside {
+                self.hint[i] = beyond_ring(surface, view, p, self.nearest[i]);
+            }
         }
     }
 
@@ -415,7 +432,8 @@ impl NearestCache {
     /// surface instead, the union of the parts, called 10.5% of the outside points of
     /// `tests/oracle_agreement.rs` inside.)
     pub fn query(&self, surface: &BodySurface, view: &BodyView<'_>, i: usize, p: Vec3) -> Contact {
-        classify_nearer(surface, view, p, self.nearest[i], self.alternate[i], self.params.inside_test)
+        let hint = self.hint.get(i).copied().unwrap_or(u32::MAX);
+        nearer_of(surface, view, p, self.nearest[i], self.alternate[i], hint, self.params.inside_test)
     }
 }
 
@@ -431,7 +449,21 @@ pub fn classify_nearer(
     b: u32,
     test: InsideTest,
 ) -> Contact {
-    let c = classify(surface, view, p, a, test);
+    nearer_of(surface, view, p, a, b, u32::MAX, test)
+}
+
+/// [`classify_nearer`], with `hint` (a triangle, or `u32::MAX`) also considered for
+/// the nearest point around `a`.
+fn nearer_of(
+    surface: &BodySurface,
+    view: &BodyView<'_>,
+    p: Vec3,
+    a: u32,
+    b: u32,
+    hint: u32,
+    test: InsideTest,
+) -> Contact {
+    let c = classify(surface, view, p, a, hint, test);
     if b == a || b as usize >= surface.n_vertices() {
         return c;
     }
@@ -441,8 +473,43 @@ pub fn classify_nearer(
     if (view.position(b) - p).norm_squared() > reach * reach {
         return c;
     }
-    let other = classify(surface, view, p, b, test);
+    let other = classify(surface, view, p, b, u32::MAX, test);
     if other.signed_distance.abs() < c.signed_distance.abs() { other } else { c }
+}
+
+/// Points nearer the body than this (m) get a [`beyond_ring`] hint at each refresh:
+/// the cache agreement is measured within 5 cm.
+const HINT_WITHIN_M: f32 = 0.05;
+
+/// The triangle nearest to `p` among those around `v`'s neighbours but not around `v`,
+/// if it is nearer than every triangle around `v`; else `u32::MAX`.
+///
+/// A walk ends at a vertex nearer than its neighbours, but the nearest *face* need not
+/// touch it. On the pants in the walk (CMU 02_01), of the cached closest points more
+/// than 5 mm from the exact one (ties aside), the faces around the vertex's neighbours
+/// held the exact one (within 5 mm, or as near within 1 mm) for 57 of 87 (two rings
+/// out: 70); the blouse's misses are mostly on another body part (6 of 67). With the
+/// hint the pants' agreement went 99.85 → 99.92%.
+fn beyond_ring(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u32) -> u32 {
+    let dist2 = |t: u32| {
+        let [a, b, c] = view.triangle(surface, t);
+        closest_point_on_triangle(p, a, b, c).dist2
+    };
+    let own = surface.triangles_of(v);
+    let near = own.iter().map(|&t| dist2(t)).fold(f32::INFINITY, f32::min);
+    let mut best = (u32::MAX, near);
+    for &w in surface.neighbors(v) {
+        for &t in surface.triangles_of(w) {
+            if own.contains(&t) {
+                continue;
+            }
+            let d = dist2(t);
+            if d < best.1 {
+                best = (t, d);
+            }
+        }
+    }
+    best.0
 }
 
 /// Neighbour lists for `n` points, all empty.
@@ -507,8 +574,16 @@ fn walk(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, start: u32, max_ste
     (v, d2, steps)
 }
 
-/// Closest point, normal and side of `p` around vertex `v`.
-pub(crate) fn classify(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u32, test: InsideTest) -> Contact {
+/// Closest point, normal and side of `p` around vertex `v` (and on triangle `hint`,
+/// if it is one and nearer: see [`beyond_ring`]).
+pub(crate) fn classify(
+    surface: &BodySurface,
+    view: &BodyView<'_>,
+    p: Vec3,
+    v: u32,
+    hint: u32,
+    test: InsideTest,
+) -> Contact {
     let mut best: Option<(u32, ClosestPoint)> = None;
     let mut behind_all = true;
     let xv = view.position(v);
@@ -520,6 +595,13 @@ pub(crate) fn classify(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u
         }
         if test == InsideTest::BehindAllFaces && (p - xv).dot(&(b - a).cross(&(c - a))) >= 0.0 {
             behind_all = false;
+        }
+    }
+    if (hint as usize) < surface.triangles().len() {
+        let [a, b, c] = view.triangle(surface, hint);
+        let cp = closest_point_on_triangle(p, a, b, c);
+        if best.is_none_or(|(_, b)| cp.dist2 < b.dist2) {
+            best = Some((hint, cp));
         }
     }
     let Some((t, cp)) = best else {

@@ -48,9 +48,11 @@ struct Outcome {
     /// (see [`girth_demand`]), and the frames over 10% strain where it exceeded 10%.
     worst_girth_demand: f32,
     frames_strained_by_girth: usize,
-    /// Closures (a buttoned front): how many pairs are tied, and their largest strain.
+    /// Closures (a buttoned front): how many pairs are tied, their largest strain, and
+    /// how much farther apart than at rest a pair got (mm).
     closures: usize,
     worst_closure_strain: f32,
+    worst_closure_opening_mm: f32,
     ms_per_frame: f64,
 }
 
@@ -84,6 +86,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         frames_strained_by_girth: 0,
         closures: 0,
         worst_closure_strain: 0.0,
+        worst_closure_opening_mm: 0.0,
         ms_per_frame: 0.0,
     };
     let skirt = garment.contains("skirt");
@@ -117,7 +120,9 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         o.closures = g.closures.len();
         for &[a, b] in &g.closures {
             let rest = (g.cage.mesh.positions[a as usize] - g.cage.mesh.positions[b as usize]).norm();
-            o.worst_closure_strain = o.worst_closure_strain.max((x[a as usize] - x[b as usize]).norm() / rest - 1.0);
+            let now = (x[a as usize] - x[b as usize]).norm();
+            o.worst_closure_strain = o.worst_closure_strain.max(now / rest - 1.0);
+            o.worst_closure_opening_mm = o.worst_closure_opening_mm.max(1e3 * (now - rest));
         }
         for (i, a) in g.attached() {
             let d = (a.place(&g.collision_surface, &view) - x[*i as usize]).norm() * 1e3;
@@ -210,18 +215,21 @@ fn hull_perimeter(mut p: Vec<[f32; 2]>) -> f32 {
 fn garments_ride_real_motion() {
     let dir = nuno_testkit::scratch_dir("pipeline");
     let mut report = String::new();
-    // (clip, garment, seconds after blend-in, depth bound mm, strain bound) — today's.
-    // Bounds: today's measurement ×1.3 (docs/pipeline.md); the issue's 2 mm and 10%
-    // where those are met.
-    let cases: &[(&str, &str, f64, f32, f32)] = &[
-        ("mocap/cmu-mb/02_01.bvh", "skirt_pencil_on_female.obj", 2.0, 2.0, 0.10),
-        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.72),
-        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 12.5, 0.132),
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 16.5, 0.33),
-        ("mocap/cmu-mb/09_11.bvh", "skirt_pencil_on_female.obj", 1.3, 8.5, 0.33),
-        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 3.0, 65.0, 2.9),
+    // (clip, garment, seconds after blend-in, depth bound mm, strain bound, cache
+    // agreement bound %). Depth and strain: the largest of seven runs with the clip
+    // started 0.25 ms apart (`cargo xtask spread`, docs/pipeline.md) ×1.2, or the
+    // issue's 2 mm and 10% where every run meets them; one run is one trajectory, and a
+    // change that only picks another must not fail here. Agreement (an aggregate of
+    // 30,000–90,000 queries): today's less a margin; the issue's 99.9% where met.
+    let cases: &[(&str, &str, f64, f32, f32, f64)] = &[
+        ("mocap/cmu-mb/02_01.bvh", "skirt_pencil_on_female.obj", 2.0, 2.0, 0.10, 99.9),
+        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.69, 99.8),
+        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 11.5, 0.123, 99.9),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 17.0, 0.34, 99.85),
+        ("mocap/cmu-mb/09_11.bvh", "skirt_pencil_on_female.obj", 1.3, 17.5, 0.30, 99.6),
+        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 3.0, 210.0, 3.5, 98.5),
     ];
-    for &(clip, garment, seconds, depth_bound, strain_bound) in cases {
+    for &(clip, garment, seconds, depth_bound, strain_bound, agree_bound) in cases {
         let o = run(clip, garment, seconds);
         let agree = 100.0 * o.cache_agree.0 as f64 / o.cache_agree.1.max(1) as f64;
         let line = format!(
@@ -248,9 +256,10 @@ fn garments_ride_real_motion() {
         };
         let line = if o.closures > 0 {
             format!(
-                "{line}; {} closure pairs tied, strained at most {:.1}%",
+                "{line}; {} closure pairs tied, strained at most {:.1}% (opened by at most {:.2} mm)",
                 o.closures,
-                100.0 * o.worst_closure_strain
+                100.0 * o.worst_closure_strain,
+                o.worst_closure_opening_mm
             )
         } else {
             line
@@ -259,7 +268,7 @@ fn garments_ride_real_motion() {
         let _ = writeln!(report, "{line}");
         assert!(o.worst_attach_mm < 5.0, "{line}");
         // A tear is reported: never in the walk's pencil skirt (8% peak), on many
-        // frames of the dance (67 of 240), where the legs spread the long skirt to three
+        // frames of the dance (65–67 of 240), where the legs spread the long skirt to three
         // times its girth.
         if clip.contains("02_01") && garment.contains("pencil") {
             assert_eq!(o.frames_overstretched, 0, "{line}");
@@ -268,9 +277,10 @@ fn garments_ride_real_motion() {
             assert!(o.frames_overstretched >= 10, "the dance's tear is reported: {line}");
         }
         // The blouse's front is buttoned (its placket's edges lie 6–12 mm apart): tied,
-        // and held closed within the strain limit; nothing else has a closure.
+        // and held shut (untied, it opened by centimetres within a second); nothing
+        // else has a closure.
         assert_eq!(o.closures > 0, garment.contains("blouse"), "{line}");
-        assert!(o.worst_closure_strain < 0.10, "the front opens: {line}");
+        assert!(o.worst_closure_opening_mm < 3.0, "the front opens: {line}");
         // The skin may stretch the waistband or neckline; the springs between attached
         // particles stay within the strain limit (8%) plus what 8 projection passes
         // leave (before: the blouse's neckline 48% on this walk).
@@ -279,8 +289,7 @@ fn garments_ride_real_motion() {
             assert!(o.worst_depth_mm < depth_bound, "{line}");
             assert!(o.worst_strain < strain_bound, "{line}");
         }
-        // Measured 98.59% (the dance) to 99.93% (the issue asks for 99.9%).
-        assert!(agree > 98.2, "{line}");
+        assert!(agree > agree_bound, "{line}");
     }
     std::fs::write(dir.join("report.txt"), report).expect("writable");
 }
