@@ -106,6 +106,8 @@ pub struct NearestCache {
     /// Per point, a triangle beyond its nearest vertex's one-ring that was nearer to
     /// it at the last refresh (`u32::MAX`: none).
     hint: Vec<u32>,
+    /// Per point, whether its last [`NearestCache::track`] found it inside.
+    inside: Vec<bool>,
     last_distance: Vec<f32>,
     seeded: bool,
     params: CacheParams,
@@ -125,6 +127,7 @@ impl NearestCache {
             nearest: vec![0; n_points],
             alternate: vec![0; n_points],
             hint: vec![u32::MAX; n_points],
+            inside: vec![false; n_points],
             last_distance: vec![0.0; n_points],
             seeded: false,
             params,
@@ -207,6 +210,7 @@ impl NearestCache {
             self.nearest.resize(points.len(), 0);
             self.alternate.resize(points.len(), 0);
             self.hint.resize(points.len(), u32::MAX);
+            self.inside.resize(points.len(), false);
             self.last_distance.resize(points.len(), 0.0);
             self.seeded = false;
         }
@@ -311,17 +315,21 @@ impl NearestCache {
             // The runner-up (another basin, if any) becomes the alternate hypothesis.
             self.alternate[i] = found[1..].iter().find(|x| x.0 != best.0 && x.0 != u32::MAX).map_or(best.0, |x| x.0);
         }
-        for (i, &p) in points.iter().enumerate() {
-            // Only for points outside: a point inside is pushed out along the answer it
-            // has, and a nearer face found for it sends it out elsewhere. The dance's
-            // torn skirt, deepest particle, median of seven runs: 70 mm without hints,
-            // 121 mm hinting every point, 82 mm hinting the points outside (the walks
-            // are the same either way).
-            let near = self.last_distance[i] < HINT_WITHIN_M;
-            self.hint[i] = u32::MAX;
-            if near && !self.query(surface, view, i, p).inside {
-                self.hint[i] = beyond_ring(surface, view, p, self.nearest[i]);
-            }
+        // A rotating share, like the landmark restarts: the faces of a whole second ring
+        // for every point every frame cost more than the rest of the refresh (0.38 →
+        // 0.85 ms for the 300-particle skirt). A hint is only used where it is nearer,
+        // so one a few frames old does no harm.
+        for (i, &p) in points.iter().enumerate().filter(|(i, _)| i % period == phase) {
+            // Only for points outside at their last track: a point inside is pushed out
+            // along the answer it has, and a nearer face found for it sends it out
+            // elsewhere. The dance's torn skirt, deepest particle, median of seven runs:
+            // 70 mm without hints, 121 mm hinting every point, 83 mm hinting the points
+            // outside (the walks are the same either way).
+            self.hint[i] = if self.last_distance[i] < HINT_WITHIN_M && !self.inside[i] {
+                beyond_ring(surface, view, p, self.nearest[i])
+            } else {
+                u32::MAX
+            };
         }
     }
 
@@ -415,7 +423,9 @@ impl NearestCache {
         self.stats.queries += 1;
         self.nearest[i] = v;
         self.last_distance[i] = d2.sqrt();
-        self.query(surface, view, i, p)
+        let c = self.query(surface, view, i, p);
+        self.inside[i] = c.inside;
+        c
     }
 
     /// The contact information of point `i` at position `p` against `view`: of the
@@ -489,7 +499,7 @@ const HINT_WITHIN_M: f32 = 0.05;
 /// than 5 mm from the exact one (ties aside), the faces around the vertex's neighbours
 /// held the exact one (within 5 mm, or as near within 1 mm) for 57 of 87 (two rings
 /// out: 70); the blouse's misses are mostly on another body part (6 of 67). With the
-/// hint the pants' agreement went 99.85 → 99.92%.
+/// hint the pants' agreement went 99.85 → 99.93%.
 fn beyond_ring(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u32) -> u32 {
     let dist2 = |t: u32| {
         let [a, b, c] = view.triangle(surface, t);

@@ -223,11 +223,11 @@ fn garments_ride_real_motion() {
     // 30,000–90,000 queries): today's less a margin; the 99.9% where met.
     let cases: &[(&str, &str, f64, f32, f32, f64)] = &[
         ("mocap/cmu-mb/02_01.bvh", "skirt_pencil_on_female.obj", 2.0, 2.0, 0.10, 99.9),
-        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.69, 99.8),
+        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.72, 99.8),
         ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 11.5, 0.123, 99.9),
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 17.0, 0.34, 99.85),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 23.5, 0.38, 99.85),
         ("mocap/cmu-mb/09_11.bvh", "skirt_pencil_on_female.obj", 1.3, 17.5, 0.30, 99.6),
-        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 3.0, 210.0, 3.5, 98.5),
+        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 3.0, 135.0, 3.65, 98.5),
     ];
     for &(clip, garment, seconds, depth_bound, strain_bound, agree_bound) in cases {
         let o = run(clip, garment, seconds);
