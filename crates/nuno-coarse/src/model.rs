@@ -250,7 +250,10 @@ impl ClothModel {
             }
             let d = rest[b as usize] - rest[a as usize];
             let l = d.norm();
-            if !(l > 1e-6) {
+            if !l.is_finite() {
+                return Err(CoarseError::BadTie { a, b, reason: "a rest position is not finite" });
+            }
+            if l <= 1e-6 {
                 return Err(CoarseError::BadTie { a, b, reason: "they coincide at rest (merge them instead)" });
             }
             if joined(a, b, &self.springs) || ties.iter().any(|(s, _): &(Spring, Vec3)| (s.i, s.j) == (a, b)) {

@@ -329,6 +329,10 @@ fn bad_ties_are_errors_naming_the_particles() {
     let mut coincident = g.positions.clone();
     coincident[4] = coincident[0];
     assert!(m.tie(&coincident, &[[0, 4]]).is_err(), "coincident at rest");
+    let mut nan = g.positions.clone();
+    nan[4].x = f32::NAN;
+    let e = m.tie(&nan, &[[0, 4]]).expect_err("a NaN rest position");
+    assert!(e.to_string().contains("not finite"), "{e}");
     let short = m.tie(&g.positions[..3], &[[0, 4]]).expect_err("rest shape of the wrong size");
     assert!(short.to_string().contains("3 entries for 9 particles"), "{short}");
 }
