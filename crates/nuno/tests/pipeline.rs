@@ -293,3 +293,22 @@ fn garments_ride_real_motion() {
     }
     std::fs::write(dir.join("report.txt"), report).expect("writable");
 }
+
+/// The girth measure's hull: a square's perimeter, a sampled circle's (within the
+/// chord error), interior points ignored.
+#[test]
+fn hull_perimeter_of_known_shapes() {
+    let mut square = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5], [0.2, 0.7]];
+    assert!((hull_perimeter(square.clone()) - 4.0).abs() < 1e-6);
+    square.reverse();
+    assert!((hull_perimeter(square) - 4.0).abs() < 1e-6, "order does not matter");
+    let circle: Vec<[f32; 2]> = (0..64)
+        .map(|k| {
+            let a = std::f32::consts::TAU * k as f32 / 64.0;
+            [0.1 * a.cos(), 0.1 * a.sin()]
+        })
+        .collect();
+    let p = hull_perimeter(circle);
+    assert!((p - std::f32::consts::TAU * 0.1).abs() < 0.001, "{p}");
+    assert_eq!(hull_perimeter(vec![[0.0, 0.0], [1.0, 0.0]]), 0.0, "fewer than three points: no hull");
+}
