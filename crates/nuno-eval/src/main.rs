@@ -54,6 +54,15 @@ enum Command {
     },
 }
 
+/// A file of the shared real data: under `$NUNO_DATA`, else `../shared/data` beside the
+/// checkout.
+fn data(rel: &str) -> PathBuf {
+    std::env::var_os("NUNO_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"))
+        .join(rel)
+}
+
 fn main() -> anyhow::Result<()> {
     match Args::parse().command {
         Command::Stability { out, quick } => stability::run(&out, quick),

@@ -8,7 +8,9 @@
 //! whether it changed the method.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+use crate::data;
 
 use nuno::body::bvh::Bvh;
 use nuno::mesh::LengthUnit;
@@ -34,13 +36,6 @@ struct Run {
     frames_over_10pct: usize,
     /// Simulated seconds at which a step failed (a blow-up recovery could not fix).
     failed_at_s: Option<f64>,
-}
-
-fn data(rel: &str) -> PathBuf {
-    std::env::var_os("NUNO_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"))
-        .join(rel)
 }
 
 fn run_once(clip: &str, garment: &str, seconds: f64, start_s: f64) -> anyhow::Result<Run> {

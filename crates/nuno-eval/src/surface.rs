@@ -3,7 +3,9 @@
 //! range of touch settings, against testing every vertex, on real motion.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+use crate::data;
 
 use anyhow::Context as _;
 use nuno::body::bvh::Bvh;
@@ -20,13 +22,6 @@ struct Row {
     penetration_ms: f64,
     missed_per_frame: f64,
     deepest_mm: f32,
-}
-
-fn data(rel: &str) -> PathBuf {
-    std::env::var_os("NUNO_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"))
-        .join(rel)
 }
 
 fn measure(garment: &'static str, params: PenetrationParams, label: String, seconds: f64) -> anyhow::Result<Row> {
