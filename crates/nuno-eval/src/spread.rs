@@ -10,12 +10,12 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::data;
-
 use nuno::body::bvh::Bvh;
 use nuno::mesh::LengthUnit;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
 use nuno::{GarmentSpec, MotionSource, Scene, SceneParams};
+
+use crate::data;
 
 /// The cases of the pipeline test: clip, garment, seconds after the blend-in.
 const CASES: &[(&str, &str, f64)] = &[

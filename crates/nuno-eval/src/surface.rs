@@ -5,14 +5,14 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::data;
-
 use anyhow::Context as _;
 use nuno::body::bvh::Bvh;
 use nuno::mesh::LengthUnit;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
 use nuno::refine::PenetrationParams;
 use nuno::{GarmentSpec, MotionSource, Scene, SceneParams, Stage, SurfaceParams};
+
+use crate::data;
 
 /// One setting's measurement.
 struct Row {
