@@ -331,13 +331,19 @@ const MAX_SLIDE_M: f32 = 0.001;
 /// lifts the particle off or runs along the surface, else only its tangential part, at
 /// most [`MAX_SLIDE_M`] (the cloth slides on the body, never into it).
 fn held_move(c: Vec3, n: Vec3) -> Vec3 {
-    let into = c.dot(&n);
-    if into >= 0.0 {
+    if c.dot(&n) >= 0.0 {
         return c;
     }
-    let slide = c - into * n;
+    let slide = not_into(c, n);
     let l = slide.norm();
     if l > MAX_SLIDE_M { slide * (MAX_SLIDE_M / l) } else { slide }
+}
+
+/// `v` without its part into a surface of outward normal `n` (unchanged when it
+/// points out or along, or `n` is zero).
+fn not_into(v: Vec3, n: Vec3) -> Vec3 {
+    let into = v.dot(&n);
+    if into < 0.0 { v - into * n } else { v }
 }
 
 /// Provot-style strain limiting over structural springs; returns corrections made.
@@ -398,9 +404,8 @@ fn limit_strain(model: &ClothModel, state: &mut State, limit: StrainLimit, held:
             // itself in the next substep (never into a held end's surface).
             let sep = (state.v[j] - state.v[i]).dot(&dir);
             if sep > 0.0 {
-                let into = |v: Vec3, n: Vec3| if v.dot(&n) < 0.0 { v - v.dot(&n) * n } else { v };
-                state.v[i] += into((wi / w) * sep * dir, ni);
-                state.v[j] += into(-(wj / w) * sep * dir, nj);
+                state.v[i] += not_into((wi / w) * sep * dir, ni);
+                state.v[j] += not_into(-(wj / w) * sep * dir, nj);
             }
             corrections += 1;
             any = true;
