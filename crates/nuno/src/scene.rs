@@ -576,19 +576,17 @@ fn long_closures(topo: &Topology, x: &[Vec3]) -> Vec<[u32; 2]> {
             }
         }
     }
-    let groups: Vec<usize> = (0..pairs.len()).map(|k| find(&mut root, k)).collect();
-    (0..pairs.len())
-        .filter(|&k| {
-            let members: Vec<usize> = (0..pairs.len()).filter(|&m| groups[m] == groups[k]).collect();
-            let span = members
-                .iter()
-                .flat_map(|&a| members.iter().map(move |&b| (a, b)))
-                .map(|(a, b)| (at(a) - at(b)).norm())
-                .fold(0.0f32, f32::max);
-            span >= CLOSURE_MIN_SPAN_M
-        })
-        .map(|k| pairs[k])
-        .collect()
+    // Each opening's span: the farthest two of its pairs.
+    let group: Vec<usize> = (0..pairs.len()).map(|k| find(&mut root, k)).collect();
+    let mut span = vec![0.0f32; pairs.len()];
+    for a in 0..pairs.len() {
+        for b in a + 1..pairs.len() {
+            if group[a] == group[b] {
+                span[group[a]] = span[group[a]].max((at(a) - at(b)).norm());
+            }
+        }
+    }
+    (0..pairs.len()).filter(|&k| span[group[k]] >= CLOSURE_MIN_SPAN_M).map(|k| pairs[k]).collect()
 }
 
 fn build_garment(
