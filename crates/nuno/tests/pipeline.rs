@@ -90,6 +90,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         ms_per_frame: 0.0,
     };
     let skirt = garment.contains("skirt");
+    o.closures = scene.garments()[0].closures.len();
     let start = std::time::Instant::now();
     for f in 0..frames {
         let st = scene.step(1.0 / 60.0).unwrap_or_else(|e| panic!("{clip} {garment} frame {f}: {e}"));
@@ -117,7 +118,6 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
             o.worst_girth_demand = o.worst_girth_demand.max(demand);
             o.frames_strained_by_girth += usize::from(st.max_strain > 0.10 && demand > 0.10);
         }
-        o.closures = g.closures.len();
         for &[a, b] in &g.closures {
             let rest = (g.cage.mesh.positions[a as usize] - g.cage.mesh.positions[b as usize]).norm();
             let now = (x[a as usize] - x[b as usize]).norm();
