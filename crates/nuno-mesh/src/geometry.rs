@@ -28,6 +28,7 @@ pub struct ClosestPoint {
 
 /// Closest point on triangle `abc` to `p` (Ericson, *Real-Time Collision Detection*,
 /// 5.1.5), with its barycentric coordinates and feature.
+#[inline]
 pub fn closest_point_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> ClosestPoint {
     let done = |bary: [f32; 3], feature| {
         let point = bary[0] * a + bary[1] * b + bary[2] * c;

@@ -474,17 +474,7 @@ fn nearer_of(
     test: InsideTest,
 ) -> Contact {
     let c = classify(surface, view, p, a, hint, test);
-    if b == a || b as usize >= surface.n_vertices() {
-        return c;
-    }
-    // The triangles around `b` lie within an edge of it: farther than that beyond
-    // the answer, they cannot hold a nearer point.
-    let reach = c.signed_distance.abs() + ALTERNATE_EDGE_M;
-    if (view.position(b) - p).norm_squared() > reach * reach {
-        return c;
-    }
-    let other = classify(surface, view, p, b, u32::MAX, test);
-    if other.signed_distance.abs() < c.signed_distance.abs() { other } else { c }
+    or_nearer_around(surface, view, p, c, b, test)
 }
 
 /// Points nearer the body than this (m) get a [`beyond_ring`] hint at each refresh:
@@ -548,16 +538,151 @@ pub fn locate(
     max_steps: u32,
     test: InsideTest,
 ) -> Contact {
-    let (mut v, d2) = walk_from(surface, view, p, starts[0], max_steps);
-    let mut other = v;
-    if starts[1] != starts[0] {
-        let (w, dw2) = walk_from(surface, view, p, starts[1], max_steps);
-        other = w;
-        if dw2 < d2 {
-            (v, other) = (w, v);
-        }
+    let (v, other) = walk_ends(surface, view, p, starts, max_steps);
+    classify_nearer(surface, view, p, v, other, test)
+}
+
+/// The ends of downhill walks from both `starts`, the nearer to `p` first.
+fn walk_ends(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, starts: [u32; 2], max_steps: u32) -> (u32, u32) {
+    let (v, d2) = walk_from(surface, view, p, starts[0], max_steps);
+    if starts[1] == starts[0] {
+        return (v, v);
+    }
+    let (w, dw2) = walk_from(surface, view, p, starts[1], max_steps);
+    if dw2 < d2 { (w, v) } else { (v, w) }
+}
+
+/// Most steps of each walk of [`locate_tracked`]: about a coarse garment edge over the
+/// body's vertex graph.
+pub const TRACKED_WALK_STEPS: u32 = 32;
+
+/// The unit normal of every triangle of `surface` at `view` (zero for a degenerate
+/// one), into `out`: the per-frame table [`locate_tracked`] reads.
+pub fn triangle_normals(surface: &BodySurface, view: &BodyView<'_>, out: &mut Vec<Vec3>) {
+    out.clear();
+    out.extend((0..surface.triangles().len() as u32).map(|t| view.triangle_normal(surface, t)));
+}
+
+/// [`locate`] for a point whose last contact was on triangle `last` (its
+/// [`Contact::triangle`] the frame before; `u32::MAX`: none), with `normals` this
+/// frame's [`triangle_normals`].
+///
+/// Where the walks end at a corner `v` of `last`, the point lies over `last`'s
+/// interior (or over an edge `last` shares with another triangle of `v`, or over that
+/// one's interior) and in front of the plane of every triangle around `v`, that is the
+/// answer: one or two closest-point tests and a dot product per triangle instead of a
+/// closest-point test per triangle. Anything else — a point behind any of the planes
+/// (a crease, or inside), over a vertex, a walk that moved to another vertex — is
+/// classified in full, and a nearer alternate end is checked as in
+/// [`classify_nearer`]. The side is then the full answer's; the distance can be
+/// longer where the fan is not convex and another of its triangles is nearer
+/// (measured on points riding with the body in three CMU clips,
+/// `tests/oracle_agreement.rs`: 0.4–0.7% by over 0.1 mm, 0.01–0.04% by over 1 mm; a
+/// fan-convexity test instead would take the shortcut for a quarter of the fans, the
+/// skinned body being bumpy at a tenth of a millimetre). The paper's
+/// side test needs every face, so [`InsideTest::BehindAllFaces`] always classifies in
+/// full, as does an empty or short `normals`.
+///
+/// Each walk takes at most [`TRACKED_WALK_STEPS`] steps: the starts are last frame's
+/// answer and a seed nearby.
+pub fn locate_tracked(
+    surface: &BodySurface,
+    view: &BodyView<'_>,
+    normals: &[Vec3],
+    p: Vec3,
+    starts: [u32; 2],
+    last: u32,
+    test: InsideTest,
+) -> Contact {
+    let (v, other) = walk_ends(surface, view, p, starts, TRACKED_WALK_STEPS);
+    if test == InsideTest::PseudoNormal
+        && normals.len() == surface.triangles().len()
+        && let Some(c) = outside_over(surface, view, normals, p, v, last)
+    {
+        return or_nearer_around(surface, view, p, c, other, test);
     }
     classify_nearer(surface, view, p, v, other, test)
+}
+
+/// `c`, or the contact around vertex `b` if that holds a nearer point (the rule of
+/// [`classify_nearer`]).
+fn or_nearer_around(
+    surface: &BodySurface,
+    view: &BodyView<'_>,
+    p: Vec3,
+    c: Contact,
+    b: u32,
+    test: InsideTest,
+) -> Contact {
+    if b == c.vertex || b as usize >= surface.n_vertices() {
+        return c;
+    }
+    // The triangles around `b` lie within an edge of it: farther than that beyond
+    // the answer, they cannot hold a nearer point.
+    let reach = c.signed_distance.abs() + ALTERNATE_EDGE_M;
+    if (view.position(b) - p).norm_squared() > reach * reach {
+        return c;
+    }
+    let other = classify(surface, view, p, b, u32::MAX, test);
+    if other.signed_distance.abs() < c.signed_distance.abs() { other } else { c }
+}
+
+/// `p`'s contact on triangle `t` (see [`locate_tracked`]) if `t` is one of vertex `v`'s,
+/// `p` lies over its interior or over an edge it shares with another of `v`'s
+/// triangles, and `p` is in front of every triangle around `v`; `None` otherwise.
+fn outside_over(
+    surface: &BodySurface,
+    view: &BodyView<'_>,
+    normals: &[Vec3],
+    p: Vec3,
+    v: u32,
+    t: u32,
+) -> Option<Contact> {
+    if !surface.triangles().get(t as usize)?.contains(&v) {
+        return None;
+    }
+    // In front of every plane around `v` (all pass through it): outside, and no
+    // triangle of the fan holds a nearer point with `p` behind it.
+    let from_v = p - view.position(v);
+    if !surface.triangles_of(v).iter().all(|&f| from_v.dot(&normals[f as usize]) > 0.0) {
+        return None;
+    }
+    let on = |t: u32| {
+        let [a, b, c] = view.triangle(surface, t);
+        closest_point_on_triangle(p, a, b, c)
+    };
+    let cp = on(t);
+    let (t, cp, normal) = match cp.feature {
+        Feature::Face => (t, cp, normals[t as usize]),
+        Feature::Edge(k) => {
+            let o = surface.across_edge(t, k)?;
+            if !surface.triangles()[o as usize].contains(&v) {
+                return None;
+            }
+            let co = on(o);
+            match co.feature {
+                Feature::Face => (o, co, normals[o as usize]),
+                // Over the shared edge from both sides: the edge's pseudo-normal.
+                Feature::Edge(j) if surface.across_edge(o, j) == Some(t) => {
+                    (t, cp, (normals[t as usize] + normals[o as usize]).try_normalize(1e-12)?)
+                }
+                _ => return None,
+            }
+        }
+        Feature::Vertex(_) => return None,
+    };
+    if normal == Vec3::zeros() {
+        return None;
+    }
+    Some(Contact {
+        vertex: v,
+        closest: cp.point,
+        triangle: t,
+        bary: cp.bary,
+        normal,
+        signed_distance: cp.dist2.sqrt(),
+        inside: false,
+    })
 }
 
 /// Walks downhill over the vertex graph from `start`; returns (vertex, squared

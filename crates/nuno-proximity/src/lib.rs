@@ -35,7 +35,10 @@ mod oracle;
 mod surface;
 
 pub use anchor::{Anchor, FollowPolicy};
-pub use cache::{CacheParams, CacheStats, Contact, InsideTest, NearestCache, classify_nearer, locate, walk_from};
+pub use cache::{
+    CacheParams, CacheStats, Contact, InsideTest, NearestCache, TRACKED_WALK_STEPS, classify_nearer, locate,
+    locate_tracked, triangle_normals, walk_from,
+};
 pub use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 pub use oracle::{Oracle, OracleAnswer};
 pub use surface::{BodySurface, BodyView};

@@ -2,7 +2,8 @@
 
 use nuno_mesh::shapes::uv_sphere;
 use nuno_proximity::{
-    Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, InsideTest, NearestCache, Oracle, Vec3, classify_nearer,
+    Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, InsideTest, NearestCache, Oracle, TRACKED_WALK_STEPS,
+    Vec3, classify_nearer, locate, locate_tracked, triangle_normals,
 };
 
 #[test]
@@ -164,4 +165,47 @@ fn neighbour_lists_that_do_not_fit_the_points_are_refused() {
     assert!(err.to_string().contains("point 1 names a point beyond 3"), "{err}");
     let fine = nuno_mesh::Adjacency::from_lists(&[vec![1], vec![0, 2], vec![1]]);
     cache.set_point_neighbors(fine).expect("fits");
+}
+
+#[test]
+fn a_tracked_triangle_gives_the_full_answer_where_the_point_is_in_front_of_its_fan() {
+    // Points drifting over a sphere, 3 cm inside to 3 cm outside; each call starts
+    // from the last call's answer, as a detail vertex's probe does frame to frame.
+    let sphere = uv_sphere(Vec3::zeros(), 0.3, 48, 24);
+    let surface = BodySurface::new(&sphere).expect("closed");
+    let view = BodyView::still(&sphere.positions);
+    let mut normals = Vec::new();
+    triangle_normals(&surface, &view, &mut normals);
+    let at = |k: usize, step: usize| {
+        let a = k as f32 * 2.399_963 + 0.004 * step as f32;
+        let z = 1.0 - 2.0 * (k as f32 + 0.5) / 200.0;
+        let r = (1.0 - z * z).sqrt();
+        (0.3 + 0.03 * ((k * 37 % 11) as f32 / 5.0 - 1.0)) * Vec3::new(r * a.cos(), z, r * a.sin())
+    };
+    let test = InsideTest::PseudoNormal;
+    let mut last: Vec<(u32, u32)> =
+        (0..200).map(|k| (locate(&surface, &view, at(k, 0), [0, 0], 256, test).vertex, u32::MAX)).collect();
+    let (mut calls, mut kept) = (0, 0);
+    for step in 1..20 {
+        for (k, (v, t)) in last.iter_mut().enumerate() {
+            let p = at(k, step);
+            let full = locate(&surface, &view, p, [*v; 2], TRACKED_WALK_STEPS, test);
+            let tracked = locate_tracked(&surface, &view, &normals, p, [*v; 2], *t, test);
+            // A convex body: the shortcut, where taken, is exact.
+            assert_eq!(tracked.inside, full.inside, "point {k} step {step}");
+            assert!((tracked.signed_distance - full.signed_distance).abs() < 1e-6, "point {k} step {step}");
+            // (Within rounding of an edge either triangle names the closest point: 16 µm
+            // apart at equal distances, measured.)
+            assert!((tracked.closest - full.closest).norm() < 1e-4, "point {k} step {step}: {tracked:?} {full:?}");
+            calls += 1;
+            kept += usize::from(tracked.triangle == *t);
+            (*v, *t) = (tracked.vertex, tracked.triangle);
+        }
+    }
+    // The points drift slowly: most stay on last call's triangle.
+    assert!(kept * 2 > calls, "{kept} of {calls}");
+    // No normals (or the paper's test): the full classification.
+    let p = at(0, 0);
+    let c = locate_tracked(&surface, &view, &[], p, [last[0].0; 2], last[0].1, test);
+    assert_eq!(c, locate(&surface, &view, p, [last[0].0; 2], TRACKED_WALK_STEPS, test));
 }

@@ -9,7 +9,10 @@
 use nuno_body::BodyPoser;
 use nuno_body::motion::Playback;
 use nuno_body::retarget::{RetargetOptions, Retargeter};
-use nuno_proximity::{BodySurface, BodyView, CacheParams, InsideTest, NearestCache, Oracle, Vec3};
+use nuno_proximity::{
+    BodySurface, BodyView, CacheParams, InsideTest, NearestCache, Oracle, TRACKED_WALK_STEPS, Vec3, locate,
+    locate_tracked, triangle_normals,
+};
 
 struct Rates {
     queries: usize,
@@ -25,6 +28,10 @@ struct Rates {
     /// (queries, closest within 5 mm, wrong side, distance within 1 mm) for: outside,
     /// ≤ 5 mm inside, deeper.
     bands: [(usize, usize, usize, usize); 3],
+    /// `locate_tracked` (from last frame's triangle) against `locate` from the same
+    /// start: (queries, same triangle as last frame, distance off by > 0.1 mm, by
+    /// > 1 mm, other side, nearer than the full answer).
+    tracked: (usize, usize, usize, usize, usize, usize),
 }
 
 fn measure(clip_file: &str, frames: std::ops::Range<usize>, step: usize, period: u32) -> Rates {
@@ -64,7 +71,10 @@ fn measure(clip_file: &str, frames: std::ops::Range<usize>, step: usize, period:
         reseeds: 0,
         landmark_fixes: 0,
         bands: [(0, 0, 0, 0); 3],
+        tracked: (0, 0, 0, 0, 0, 0),
     };
+    let mut last_triangle = vec![u32::MAX; points.len()];
+    let mut normals = Vec::new();
     for (epoch, f) in frames.step_by(step).enumerate() {
         r.pose_at(&clip, f as f64 * clip.frame_time_s(), Playback::Clamp, &mut pose);
         poser.pose(&body, &pose);
@@ -82,12 +92,32 @@ fn measure(clip_file: &str, frames: std::ops::Range<usize>, step: usize, period:
         };
         o.refit(pos);
         let view = BodyView::still(pos);
+        triangle_normals(&surface, &view, &mut normals);
         paper.update(&surface, &view, &points, o, epoch as u64 + 1_000_000);
         pseudo.update(&surface, &view, &points, o, epoch as u64 + 1_000_000);
         paper.refresh(&surface, &view, &points);
         pseudo.refresh(&surface, &view, &points);
         for (i, &p) in points.iter().enumerate() {
+            let start = pseudo.nearest()[i];
+            let full = locate(&surface, &view, p, [start; 2], TRACKED_WALK_STEPS, InsideTest::PseudoNormal);
+            let tracked =
+                locate_tracked(&surface, &view, &normals, p, [start; 2], last_triangle[i], InsideTest::PseudoNormal);
+            let t = &mut rates.tracked;
+            t.0 += 1;
+            t.1 += usize::from(tracked.triangle == last_triangle[i]);
+            let off = (tracked.signed_distance - full.signed_distance).abs();
+            t.2 += usize::from(off > 1e-4);
+            t.3 += usize::from(off > 1e-3);
+            t.4 += usize::from(tracked.inside != full.inside);
+            t.5 += usize::from(tracked.signed_distance.abs() < full.signed_distance.abs() - 1e-6);
+            last_triangle[i] = tracked.triangle;
             let truth = o.query(p);
+            if tracked.inside != full.inside {
+                eprintln!(
+                    "SIDE truth {} {:.4} tracked {:.4} full {:.4}",
+                    truth.inside, truth.distance, tracked.signed_distance, full.signed_distance
+                );
+            }
             let a = paper.query(&surface, &view, i, p);
             let b = pseudo.query(&surface, &view, i, p);
             // Within 1 mm of the surface the side is a matter of rounding, not a verdict.
@@ -162,6 +192,19 @@ fn cache_agrees_with_the_oracle_on_real_poses() {
             r.wrong_side_pseudo,
             r.wrong_side_paper
         );
+        let (n, same, off_01, off_1, side, nearer) = r.tracked;
+        eprintln!(
+            "    tracked triangle: {n} queries, on last frame's triangle {:.1}%; off the full answer by > 0.1 mm {:.3}%, by > 1 mm {:.3}%; other side {side}, nearer {nearer}",
+            pct(same, n),
+            pct(off_01, n),
+            pct(off_1, n)
+        );
+        // Taken only where the point is in front of every plane around the vertex, the
+        // tracked triangle's answer has the full one's side; it is one of the fan's, so
+        // never nearer; it is longer where the fan is not convex (measured: 0.4–0.7%
+        // by over 0.1 mm, 0.01–0.04% by over 1 mm).
+        assert_eq!((side, nearer), (0, 0), "{clip}: tracked answers of the other side or nearer (of {n})");
+        assert!(off_01 * 100 <= n && off_1 * 2000 <= n, "{clip}: tracked answers off the full one: {:?}", r.tracked);
         let (n, _, _, dist_ok) = r.bands[0];
         assert!(dist_ok as f64 >= 0.94 * n as f64, "{clip}: outside distance within 1 mm for only {dist_ok} of {n}");
     }

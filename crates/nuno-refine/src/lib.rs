@@ -30,7 +30,7 @@ mod pn;
 mod tess;
 
 pub use penetration::{
-    BodyProbe, Clearance, ClearanceStats, Penetration, PenetrationParams, PenetrationStats, ProbeAnswer,
+    BodyProbe, Clearance, ClearanceStats, Penetration, PenetrationParams, PenetrationStats, ProbeAnswer, ProbeHint,
 };
 pub use pn::{PnSurface, pn_patch_point, pn_quad_control, pn_quad_point};
 pub use tess::{QuadSplit, Tessellation, TessellationParams};

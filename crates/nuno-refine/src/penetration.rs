@@ -15,6 +15,27 @@ pub struct ProbeAnswer {
     pub normal: Vec3,
 }
 
+/// Where a probe's last answer was found, carried by each detail vertex to its next
+/// probe (the values are the [`BodyProbe`]'s to choose; the walk probe of the pipeline
+/// keeps the nearest body vertex and the triangle that held the closest point).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ProbeHint {
+    /// A body vertex to start from.
+    pub vertex: u32,
+    /// A body triangle to try first; `u32::MAX` for none.
+    pub triangle: u32,
+}
+
+impl ProbeHint {
+    /// No hint yet.
+    pub const NONE: ProbeHint = ProbeHint { vertex: u32::MAX, triangle: u32::MAX };
+
+    /// A start at body vertex `vertex`, no triangle known.
+    pub fn at(vertex: u32) -> ProbeHint {
+        ProbeHint { vertex, triangle: u32::MAX }
+    }
+}
+
 /// The body as refinement sees it: signed distances near the garment.
 ///
 /// Implementations keep a per-query hint (a body vertex, say) so that successive frames
@@ -26,7 +47,7 @@ pub trait BodyProbe {
     /// The body near `p`, starting from `hint` (updated to where the answer was found)
     /// and from `fresh`, this frame's seed of the patch: a hint carried over from last
     /// frame can sit in the wrong basin (the other leg) after the body moved.
-    fn probe(&mut self, p: Vec3, hint: &mut u32, fresh: u32) -> ProbeAnswer;
+    fn probe(&mut self, p: Vec3, hint: &mut ProbeHint, fresh: u32) -> ProbeAnswer;
     /// The farthest any body point moved since the last frame (m). A vertex whose last
     /// distance, less its own motion and this, is still beyond reach is not probed
     /// again. Default infinity: every reachable vertex is probed every frame.
@@ -145,7 +166,7 @@ pub struct Penetration {
     /// The coarse vertices' distances of this run (m).
     coarse_distance: Vec<f32>,
     clearances: Vec<Clearance>,
-    hints: Vec<u32>,
+    hints: Vec<ProbeHint>,
     tested: Vec<f32>,
     touch: Vec<bool>,
     /// A lower bound on each vertex's base distance to the body (m), and where its base
@@ -166,7 +187,7 @@ impl Penetration {
             stuck: vec![false; tess.n_detail()],
             coarse_distance: vec![f32::NEG_INFINITY; tess.n_coarse()],
             clearances: Vec::new(),
-            hints: vec![u32::MAX; tess.n_detail()],
+            hints: vec![ProbeHint::NONE; tess.n_detail()],
             tested: vec![f32::NAN; tess.n_detail()],
             touch: vec![false; g],
             bound: vec![f32::NEG_INFINITY; tess.n_detail()],
@@ -338,33 +359,34 @@ impl Penetration {
             }
             let (p, n) = (surface.positions[d], surface.normals[d]);
             let patch = tess.triangles().get(tess.owner(d).0 as usize).copied();
-            if self.hints[d] == u32::MAX {
+            if self.hints[d] == ProbeHint::NONE {
                 // A coarse vertex seeds itself; a finer one from its patch's first corner.
                 let corner = match patch {
                     Some(tri) if d >= tess.n_coarse() => tri[0],
                     _ => d as u32,
                 };
-                self.hints[d] = probe.seed(corner);
+                self.hints[d] = ProbeHint::at(probe.seed(corner));
             }
             let mut hint = self.hints[d];
             // From its hint; where that finds a wrinkle over SLACK_FROM_M outside, also
             // from each corner of its patch, keeping the nearest answer: a single walk's
             // local minimum is what let these wrinkles through the ball test.
             let corners = if h > SLACK_FROM_M { patch } else { None };
-            let mut probe_at = |q: Vec3, hint: &mut u32| {
-                let mut best = probe.probe(q, hint, *hint);
+            let mut probe_at = |q: Vec3, hint: &mut ProbeHint| {
+                let mut best = probe.probe(q, hint, hint.vertex);
                 if best.signed_distance < margin {
                     return best;
                 }
-                let mut tried = [*hint; 3];
+                let mut tried = [hint.vertex; 3];
                 for (k, &c) in corners.iter().flatten().enumerate() {
                     let seed = probe.seed(c);
-                    if tried[..k].contains(&seed) || seed == *hint {
+                    if tried[..k].contains(&seed) || seed == hint.vertex {
                         continue;
                     }
                     tried[k] = seed;
-                    // From the seed alone (the hint's walk is done).
-                    let mut h2 = seed;
+                    // From the seed alone (the hint's walk is done); a walk that ends
+                    // where the hint's did may reuse its triangle.
+                    let mut h2 = ProbeHint { vertex: seed, triangle: hint.triangle };
                     let a = probe.probe(q, &mut h2, seed);
                     if a.signed_distance.abs() < best.signed_distance.abs() {
                         (best, *hint) = (a, h2);
@@ -424,8 +446,8 @@ impl Penetration {
         params: &PenetrationParams,
         stats: &mut PenetrationStats,
     ) -> f32 {
-        if self.hints[d] == u32::MAX {
-            self.hints[d] = fresh;
+        if self.hints[d] == ProbeHint::NONE {
+            self.hints[d] = ProbeHint::at(fresh);
         }
         let (dist, h, ok) = raise(surface, d, probe, &mut self.hints[d], fresh, params);
         stats.vertices_tested += 1;
@@ -453,7 +475,7 @@ fn raise(
     surface: &PnSurface,
     d: usize,
     probe: &mut dyn BodyProbe,
-    hint: &mut u32,
+    hint: &mut ProbeHint,
     fresh: u32,
     params: &PenetrationParams,
 ) -> (f32, f32, bool) {

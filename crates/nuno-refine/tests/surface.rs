@@ -7,8 +7,8 @@ use nuno_mesh::cage::{CageParams, build_cage};
 use nuno_mesh::obj::{ObjReadOptions, read_obj};
 use nuno_mesh::{LengthUnit, PolyMesh, Vec3, shapes};
 use nuno_refine::{
-    BodyProbe, Penetration, PenetrationParams, PnSurface, ProbeAnswer, QuadSplit, Tessellation, TessellationParams,
-    pn_quad_control, pn_quad_point,
+    BodyProbe, Penetration, PenetrationParams, PnSurface, ProbeAnswer, ProbeHint, QuadSplit, Tessellation,
+    TessellationParams, pn_quad_control, pn_quad_point,
 };
 use nuno_testkit::{shared_data, testdata};
 
@@ -261,7 +261,7 @@ impl BodyProbe for Ball {
     fn seed(&self, _: u32) -> u32 {
         0
     }
-    fn probe(&mut self, p: Vec3, _: &mut u32, _: u32) -> ProbeAnswer {
+    fn probe(&mut self, p: Vec3, _: &mut ProbeHint, _: u32) -> ProbeAnswer {
         self.probes += 1;
         let d = p - self.center;
         ProbeAnswer { signed_distance: d.norm() - self.radius, normal: d.normalize() }

@@ -5,10 +5,10 @@
 
 use nuno_coarse::ClothModel;
 use nuno_mesh::{Face, PolyMesh, Vec3};
-use nuno_proximity::{BodySurface, BodyView, InsideTest, locate};
+use nuno_proximity::{BodySurface, BodyView, InsideTest, locate_tracked, triangle_normals};
 use nuno_refine::{
-    BodyProbe, ClearanceStats, Penetration, PenetrationParams, PenetrationStats, PnSurface, ProbeAnswer, Tessellation,
-    TessellationParams,
+    BodyProbe, ClearanceStats, Penetration, PenetrationParams, PenetrationStats, PnSurface, ProbeAnswer, ProbeHint,
+    Tessellation, TessellationParams,
 };
 use nuno_wrinkle::{WrinkleParams, WrinkleStats, Wrinkles};
 
@@ -79,6 +79,8 @@ pub struct BodyContext<'a> {
 /// Probes the body by short walks from the coarse particles' cached vertices.
 struct WalkProbe<'a> {
     body: BodyContext<'a>,
+    /// This frame's unit normal per triangle of `body.surface`.
+    normals: &'a [Vec3],
 }
 
 impl BodyProbe for WalkProbe<'_> {
@@ -86,12 +88,12 @@ impl BodyProbe for WalkProbe<'_> {
         self.body.nearest.get(coarse_vertex as usize).copied().unwrap_or(0)
     }
 
-    fn probe(&mut self, p: Vec3, hint: &mut u32, fresh: u32) -> ProbeAnswer {
+    fn probe(&mut self, p: Vec3, hint: &mut ProbeHint, fresh: u32) -> ProbeAnswer {
         let (surface, view, test) = (self.body.surface, &self.body.view, self.body.inside_test);
         // Both starts: a hint carried over can sit in the wrong basin after the body
         // moved; a fold between two body parts needs both ends' triangles.
-        let c = locate(surface, view, p, [*hint, fresh], 32, test);
-        *hint = c.vertex;
+        let c = locate_tracked(surface, view, self.normals, p, [hint.vertex, fresh], hint.triangle, test);
+        *hint = ProbeHint { vertex: c.vertex, triangle: c.triangle };
         ProbeAnswer { signed_distance: c.signed_distance, normal: c.normal }
     }
 
@@ -109,6 +111,8 @@ pub struct GarmentSurface {
     wrinkles: Wrinkles,
     params: SurfaceParams,
     coarse_normals: Vec<Vec3>,
+    /// The body's triangle normals this frame, for the probes.
+    body_normals: Vec<Vec3>,
     stress: Vec<[f32; 6]>,
     last: SurfaceReport,
 }
@@ -135,6 +139,7 @@ impl GarmentSurface {
             wrinkles,
             params,
             coarse_normals,
+            body_normals: Vec::new(),
             stress: Vec::new(),
             last: SurfaceReport::default(),
             pn,
@@ -161,7 +166,8 @@ impl GarmentSurface {
         let mut report = SurfaceReport::default();
         if let Some(body) = body {
             report.penetration = timed(stats, Stage::Penetration, || {
-                let mut probe = WalkProbe { body };
+                triangle_normals(body.surface, &body.view, &mut self.body_normals);
+                let mut probe = WalkProbe { body, normals: &self.body_normals };
                 self.penetration.run(&self.tess, &self.pn, body.coarse_distance, &mut probe, &self.params.penetration)
             })
             .map_err(refine_err)?;
@@ -173,7 +179,7 @@ impl GarmentSurface {
         .map_err(refine_err)?;
         if let Some(body) = body {
             report.clearance = timed(stats, Stage::Penetration, || {
-                let mut probe = WalkProbe { body };
+                let mut probe = WalkProbe { body, normals: &self.body_normals };
                 let (tess, pn) = (&self.tess, &self.pn);
                 let c =
                     self.penetration.clear(tess, pn, self.wrinkles.heights(), &mut probe, &self.params.penetration)?;
