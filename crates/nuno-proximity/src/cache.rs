@@ -629,7 +629,8 @@ fn or_nearer_around(
 
 /// `p`'s contact on triangle `t` (see [`locate_tracked`]) if `t` is one of vertex `v`'s,
 /// `p` lies over its interior or over an edge it shares with another of `v`'s
-/// triangles, and `p` is in front of every triangle around `v`; `None` otherwise.
+/// triangles, in front of it, and no triangle around `v` whose plane `p` is behind
+/// holds a nearer point; `None` otherwise.
 fn outside_over(
     surface: &BodySurface,
     view: &BodyView<'_>,
@@ -641,19 +642,15 @@ fn outside_over(
     if !surface.triangles().get(t as usize)?.contains(&v) {
         return None;
     }
-    // In front of every plane around `v` (all pass through it): outside, and no
-    // triangle of the fan holds a nearer point with `p` behind it.
     let from_v = p - view.position(v);
-    if !surface.triangles_of(v).iter().all(|&f| from_v.dot(&normals[f as usize]) > 0.0) {
-        return None;
-    }
+    let in_front = |f: u32| from_v.dot(&normals[f as usize]) > 0.0;
     let on = |t: u32| {
         let [a, b, c] = view.triangle(surface, t);
         closest_point_on_triangle(p, a, b, c)
     };
     let cp = on(t);
-    let (t, cp, normal) = match cp.feature {
-        Feature::Face => (t, cp, normals[t as usize]),
+    let (t, cp, normal, own) = match cp.feature {
+        Feature::Face => (t, cp, normals[t as usize], [t, t]),
         Feature::Edge(k) => {
             let o = surface.across_edge(t, k)?;
             if !surface.triangles()[o as usize].contains(&v) {
@@ -661,18 +658,27 @@ fn outside_over(
             }
             let co = on(o);
             match co.feature {
-                Feature::Face => (o, co, normals[o as usize]),
+                Feature::Face => (o, co, normals[o as usize], [o, o]),
                 // Over the shared edge from both sides: the edge's pseudo-normal.
                 Feature::Edge(j) if surface.across_edge(o, j) == Some(t) => {
-                    (t, cp, (normals[t as usize] + normals[o as usize]).try_normalize(1e-12)?)
+                    (t, cp, (normals[t as usize] + normals[o as usize]).try_normalize(1e-12)?, [t, o])
                 }
                 _ => return None,
             }
         }
         Feature::Vertex(_) => return None,
     };
-    if normal == Vec3::zeros() {
+    // Outside: in front of the plane(s) holding the closest point (all planes around
+    // `v` pass through it). A triangle of the fan could hold a nearer point with `p`
+    // behind it only if `p` is behind its plane: those few are tested, and any nearer
+    // one sends the point to the full classification.
+    if normal == Vec3::zeros() || !own.iter().all(|&f| in_front(f)) {
         return None;
+    }
+    for &f in surface.triangles_of(v) {
+        if !own.contains(&f) && !in_front(f) && on(f).dist2 < cp.dist2 {
+            return None;
+        }
     }
     Some(Contact {
         vertex: v,
