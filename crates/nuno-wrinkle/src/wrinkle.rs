@@ -455,11 +455,15 @@ impl Wrinkles {
                     continue;
                 }
                 let (pa, pb) = (displaced(a, &self.h), displaced(b, &self.h));
-                let base = (ps[a] - ps[b]).norm();
-                let limit = (self.rest_detail[e] * (1.0 + params.stretch_allowance)).max(base);
-                if (pa - pb).norm() <= limit * (1.0 + 1e-5) {
+                // Squared lengths: most edges fit (three in four on the long skirt), and
+                // those need no square root.
+                let base2 = (ps[a] - ps[b]).norm_squared();
+                let allowed = self.rest_detail[e] * (1.0 + params.stretch_allowance);
+                let limit2 = (allowed * allowed).max(base2);
+                if (pa - pb).norm_squared() <= limit2 * ((1.0 + 1e-5) * (1.0 + 1e-5)) {
                     continue;
                 }
+                let limit = limit2.sqrt();
                 // Close the height gap until the edge fits: the higher end comes down and
                 // the lower goes up by half each (a pinned or floored end does not move,
                 // the other takes it all). Lowering only the higher end would freeze
