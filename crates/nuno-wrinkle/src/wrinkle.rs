@@ -334,18 +334,20 @@ impl Wrinkles {
             }
         }
 
-        // M9.2: vertical force per detail vertex (eqs. 6–7).
-        for i in 0..nd {
-            let mut vf = 0.0;
-            for &j in tess.neighbors(i) {
-                let r = ps[i] - ps[j as usize];
-                let len = r.norm();
-                if len > 0.0 {
-                    // ef_j · d̂ = ℓ d̂ᵀ σ_j d̂ = (r ᵀ σ_j r) / ℓ.
-                    vf += quadratic_form(&self.stress[j as usize], r) / len;
-                }
+        // M9.2: vertical force per detail vertex (eqs. 6–7), summed edge by edge: each
+        // edge's length serves both ends (the form is even in the direction).
+        self.vf.fill(0.0);
+        for &[a, b] in tess.detail_edges() {
+            let (a, b) = (a as usize, b as usize);
+            let r = ps[a] - ps[b];
+            let len = r.norm();
+            if len > 0.0 {
+                // ef_j · d̂ = ℓ d̂ᵀ σ_j d̂ = (r ᵀ σ_j r) / ℓ.
+                self.vf[a] += quadratic_form(&self.stress[b], r) / len;
+                self.vf[b] += quadratic_form(&self.stress[a], r) / len;
             }
-            self.vf[i] = vf;
+        }
+        for &vf in &self.vf {
             stats.min_vf = stats.min_vf.min(vf);
             stats.max_vf = stats.max_vf.max(vf);
         }
