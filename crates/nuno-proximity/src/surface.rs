@@ -174,6 +174,10 @@ impl<'a> BodyView<'a> {
     /// Position of vertex `v`.
     #[inline]
     pub fn position(&self, v: u32) -> Vec3 {
+        if std::ptr::eq(self.current, self.previous) {
+            // A still view (`BodyView::still`): the blend is the position itself.
+            return self.current[v as usize];
+        }
         let (c, p) = (self.current[v as usize], self.previous[v as usize]);
         p + self.blend * (c - p)
     }

@@ -506,7 +506,8 @@ impl Scene {
                 let body = BodyContext {
                     coarse_distance: &g.distance_bound,
                     surface: &g.collision_surface,
-                    view,
+                    // The end of the frame, read from one buffer.
+                    view: BodyView::still(body_cur),
                     nearest: g.cache.nearest(),
                     inside_test: params.cache.inside_test,
                     body_travel_m: body_travel,
