@@ -441,10 +441,13 @@ impl Scene {
             let surface = &g.collision_surface;
             let start_view = BodyView { blend: 0.0, ..view };
             timed(&mut stats, Stage::Proximity, || {
+                // The frame's start from one buffer: the same positions as blend 0, to
+                // the bit, at half the loads.
+                let start = BodyView::still(body_prev);
                 let x = &g.cloth.state().x;
-                g.cache.update(surface, &start_view, x, &mut g.oracle, self.epoch);
-                g.cache.refresh(surface, &start_view, x);
-                distance_bounds(&g.cache, surface, &start_view, x, g.longest_edge, &mut g.distance_bound);
+                g.cache.update(surface, &start, x, &mut g.oracle, self.epoch);
+                g.cache.refresh(surface, &start, x);
+                distance_bounds(&g.cache, surface, &start, x, g.longest_edge, &mut g.distance_bound);
             });
             g.follow_weight.clear();
             g.follow_weight.extend(g.anchors.iter().map(|a| params.follow.weight(a.distance())));
