@@ -527,9 +527,9 @@ pub fn walk_from(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, start: u32
 
 /// One point's contact found without a cache: downhill walks (at most `max_steps`
 /// steps each) from two start vertices, say a hint carried from last frame and a fresh
-/// seed, then [`classify_nearer`] on the two ends, the nearer one first. For many
-/// short-lived points such as the detail vertices of the refined surface, each seeded
-/// from a coarse particle's cached vertex.
+/// seed, then [`classify_nearer`] on the two ends, the nearer one first. For points
+/// without a cache; [`locate_tracked`] for those that remember their last triangle
+/// (the detail vertices of the refined surface).
 pub fn locate(
     surface: &BodySurface,
     view: &BodyView<'_>,
@@ -567,14 +567,16 @@ pub fn triangle_normals(surface: &BodySurface, view: &BodyView<'_>, out: &mut Ve
 /// [`Contact::triangle`] the frame before; `u32::MAX`: none), with `normals` this
 /// frame's [`triangle_normals`].
 ///
-/// Where the walks end at a corner `v` of `last`, the point lies over `last`'s
+/// Where the walks end at a corner `v` of `last` and the point lies over `last`'s
 /// interior (or over an edge `last` shares with another triangle of `v`, or over that
-/// one's interior) and in front of the plane of every triangle around `v`, that is the
-/// answer: one or two closest-point tests and a dot product per triangle instead of a
-/// closest-point test per triangle. Anything else — a point behind any of the planes
-/// (a crease, or inside), over a vertex, a walk that moved to another vertex — is
-/// classified in full, and a nearer alternate end is checked as in
-/// [`classify_nearer`]. The side is then the full answer's; the distance can be
+/// one's interior), in front of it, that is the answer — unless a triangle around `v`
+/// whose plane the point is behind holds a nearer point (those few are tested; a
+/// crease, where the point could be inside the nearer one). That costs one or two
+/// closest-point tests and a dot product per triangle of the fan instead of a
+/// closest-point test per triangle. Anything else — a point inside, over a vertex, a
+/// walk that moved to another vertex, a nearer triangle behind — is classified in
+/// full, and a nearer alternate end is checked as in [`classify_nearer`]. The side
+/// is then the full answer's (measured, never otherwise); the distance can be
 /// longer where the fan is not convex and another of its triangles is nearer
 /// (measured on points riding with the body in three CMU clips,
 /// `tests/oracle_agreement.rs`: 0.4–0.7% by over 0.1 mm, 0.01–0.04% by over 1 mm; a
