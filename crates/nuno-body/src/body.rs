@@ -66,6 +66,12 @@ impl BodyPoser {
         self.skinner.skin(&body.skin, &self.globals);
     }
 
+    /// [`BodyPoser::pose`] without the normals ([`Skinner::skin_positions`]).
+    pub fn pose_positions(&mut self, body: &Body, pose: &Pose) {
+        body.skeleton.globals_into(pose, &mut self.globals);
+        self.skinner.skin_positions(&body.skin, &self.globals);
+    }
+
     /// Skinned positions (m).
     pub fn positions(&self) -> &[Vec3] {
         &self.skinner.positions

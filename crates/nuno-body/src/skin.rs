@@ -88,8 +88,17 @@ pub struct Skinner {
 }
 
 impl Skinner {
-    /// Skins `mesh` with joint transforms `globals` (from [`Skeleton::globals_into`]).
+    /// Skins `mesh` with joint transforms `globals` (from [`Skeleton::globals_into`]):
+    /// positions and normals.
     pub fn skin(&mut self, mesh: &SkinnedMesh, globals: &[Isometry3<f32>]) {
+        self.skin_positions(mesh, globals);
+        nuno_mesh::vertex_normals_into(&self.positions, &mesh.rest.faces, &mut self.normals);
+    }
+
+    /// [`Skinner::skin`] without the normals (left as they were): for a pipeline that
+    /// reads only positions. The normals cost more than the skinning itself (13,380
+    /// vertices: 0.27 against 0.13 ms per frame, measured in the scene's body stage).
+    pub fn skin_positions(&mut self, mesh: &SkinnedMesh, globals: &[Isometry3<f32>]) {
         self.matrices.clear();
         for (g, ib) in globals.iter().zip(&mesh.inverse_bind) {
             let m = g.to_homogeneous() * ib;
@@ -108,6 +117,5 @@ impl Skinner {
             }
             self.positions[v] = acc;
         }
-        nuno_mesh::vertex_normals_into(&self.positions, &mesh.rest.faces, &mut self.normals);
     }
 }

@@ -86,6 +86,14 @@ fn rest_pose_skins_to_the_rest_shape() {
         let c = body.skin.rest.positions.iter().sum::<nuno_body::Vec3>() / 13_380.0;
         let out: f32 = poser.positions().iter().zip(poser.normals()).map(|(p, n)| n.dot(&(p - c))).sum();
         assert!(out > 0.0);
+        // Positions alone: the same positions, to the bit, and the normals untouched.
+        let mut bent = body.skeleton.rest_pose();
+        bent.local_rotations[1] = nalgebra::UnitQuaternion::from_euler_angles(0.4, 0.2, 0.0);
+        let mut alone = poser.clone();
+        poser.pose(&body, &bent);
+        alone.pose_positions(&body, &bent);
+        assert_eq!(alone.positions(), poser.positions(), "{}", body.name);
+        assert_ne!(alone.normals(), poser.normals(), "{}: normals of the rest pose kept", body.name);
     }
 }
 

@@ -366,9 +366,10 @@ impl Scene {
         &self.body_cur
     }
 
-    /// The body's posed vertex normals this frame.
-    pub fn body_normals(&self) -> &[Vec3] {
-        self.poser.normals()
+    /// The body's posed vertex normals this frame, into `out` (computed on request:
+    /// the pipeline itself reads only positions).
+    pub fn body_normals_into(&self, out: &mut Vec<Vec3>) {
+        nuno_mesh::vertex_normals_into(&self.body_cur, &self.body.skin.rest.faces, out);
     }
 
     /// The body as a collision surface.
@@ -551,7 +552,7 @@ impl Scene {
             let tb = self.clip_pose.local_translations.get(j).copied().unwrap_or(ta);
             self.pose.local_translations.push(ta.lerp(&tb, w));
         }
-        self.poser.pose(&self.body, &self.pose);
+        self.poser.pose_positions(&self.body, &self.pose);
         self.body_cur.copy_from_slice(self.poser.positions());
     }
 }

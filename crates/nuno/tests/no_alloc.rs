@@ -24,4 +24,13 @@ fn scene_frames_allocate_nothing_after_warm_up() {
     }
     let n = allocations() - before;
     assert_eq!(n, 0, "{n} allocations in 30 frames");
+    // The body's normals are not part of a frame; asked for, they are the posed
+    // surface's: unit, and outward on the whole.
+    let mut normals = Vec::new();
+    scene.body_normals_into(&mut normals);
+    let p = scene.body_positions();
+    assert_eq!(normals.len(), p.len());
+    assert!(normals.iter().all(|n| (n.norm() - 1.0).abs() < 1e-3));
+    let c = p.iter().sum::<nuno::mesh::Vec3>() / p.len() as f32;
+    assert!(p.iter().zip(&normals).map(|(x, n)| n.dot(&(x - c))).sum::<f32>() > 0.0);
 }
