@@ -43,6 +43,10 @@ pub(crate) struct SimulateArgs {
     /// Simulate the coarse cloth only (no surface stage).
     #[arg(long)]
     coarse_only: bool,
+    /// Step the garments in parallel, one thread each (same result; the table's stage
+    /// times are then CPU time, its `wall` line the frame's).
+    #[arg(long)]
+    parallel: bool,
 }
 
 fn load_garment(path: &Path, units: &str) -> anyhow::Result<PolyMesh> {
@@ -93,7 +97,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         }
         specs.push(spec);
     }
-    let params = SceneParams { follow, ..Default::default() };
+    let params = SceneParams { follow, parallel_garments: args.parallel, ..Default::default() };
     let seconds = args.seconds.unwrap_or(clip.duration_s()) + f64::from(params.blend_in_s);
     let mut scene = Scene::new(body, MotionSource::Retargeted(clip, Default::default()), specs, params)?;
     for g in scene.garments() {

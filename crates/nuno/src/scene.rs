@@ -189,6 +189,14 @@ pub struct SceneParams {
     /// Past the clip's end: hold the last frame (default; capture clips do not loop
     /// seamlessly, and a jump back to the start is a teleport) or loop.
     pub playback: Playback,
+    /// Step each garment on a thread of its own (scoped `std` threads, started every
+    /// frame) once the body is posed. Garments do not touch each other (no cloth–cloth
+    /// contact), so the result is the same to the bit as stepping them in turn. The
+    /// stage times of [`FrameStats`] are then summed over the threads (CPU time) and
+    /// [`FrameStats::wall_s`] is what the frame took. Default false: one thread, and a
+    /// frame allocates nothing (starting threads allocates); an application with a job
+    /// system of its own keeps it.
+    pub parallel_garments: bool,
 }
 
 impl Default for SceneParams {
@@ -200,6 +208,7 @@ impl Default for SceneParams {
             blend_in_s: 1.0,
             clip_start_s: 0.0,
             playback: Playback::Clamp,
+            parallel_garments: false,
         }
     }
 }
@@ -426,6 +435,7 @@ impl Scene {
         if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= 0.1) {
             return Err(SceneError::Parameter(format!("frame step {dt_s} s must be in (0, 0.1]")));
         }
+        let started = std::time::Instant::now();
         let mut stats = FrameStats::default();
         self.time_s += f64::from(dt_s);
         self.epoch += 1;
@@ -437,88 +447,32 @@ impl Scene {
         // can approach a particle inside it.
         let body_travel =
             body_prev.iter().zip(body_cur.iter()).map(|(a, b)| (b - a).norm_squared()).fold(0.0f32, f32::max).sqrt();
-        for g in &mut self.garments {
-            let reseeds_before = g.cache.stats().reseeds;
-            let surface = &g.collision_surface;
-            let start_view = BodyView { blend: 0.0, ..view };
-            timed(&mut stats, Stage::Proximity, || {
-                // The frame's start from one buffer: the same positions as blend 0, to
-                // the bit, at half the loads.
-                let start = BodyView::still(body_prev);
-                let x = &g.cloth.state().x;
-                g.cache.update(surface, &start, x, &mut g.oracle, self.epoch);
-                g.cache.refresh(surface, &start, x);
-                distance_bounds(&g.cache, surface, &start, x, g.longest_edge, &mut g.distance_bound);
+        let frame = FrameInputs {
+            params: &params,
+            view,
+            body_prev,
+            body_cur,
+            body_travel,
+            epoch: self.epoch,
+            time_s: self.time_s,
+            dt_s,
+        };
+        if params.parallel_garments && self.garments.len() > 1 {
+            let results: Vec<Result<FrameStats, SceneError>> = std::thread::scope(|s| {
+                let frame = &frame;
+                let running: Vec<_> =
+                    self.garments.iter_mut().map(|g| s.spawn(move || step_garment(g, frame))).collect();
+                running.into_iter().map(|h| h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))).collect()
             });
-            g.follow_weight.clear();
-            g.follow_weight.extend(g.anchors.iter().map(|a| params.follow.weight(a.distance())));
-            g.kinematic.clear();
-            g.kinematic.extend((0..g.cloth.model().n_particles()).map(|i| g.cloth.model().is_kinematic(i)));
-            let mut hook = BodyHook {
-                before: &mut g.scratch,
-                surface,
-                view: start_view,
-                anchors: &g.anchors,
-                follow_weight: &g.follow_weight,
-                frame_start_s: g.cloth.time_s(),
-                body_travel,
-                follow_s: 0.0,
-                cache: &mut g.cache,
-                attachments: &mut g.attachments,
-                kinematic: &g.kinematic,
-                bound: &mut g.distance_bound,
-                margin: params.collision_margin_m,
-                dt_frame: dt_s,
-                collide_s: 0.0,
-                contacts: 0,
-                body_step: 0.0,
-            };
-            let start = std::time::Instant::now();
-            let report = g
-                .cloth
-                .step(dt_s, &mut hook)
-                .map_err(|source| SceneError::Coarse { garment: g.name.clone(), source })?;
-            let total = start.elapsed().as_secs_f64();
-            stats.add(Stage::Integrate, total - hook.collide_s - hook.follow_s);
-            stats.add(Stage::Collide, hook.collide_s);
-            stats.add(Stage::Follow, hook.follow_s);
-            stats.collisions += hook.contacts;
-            stats.substeps += report.substeps;
-            stats.recoveries += report.recoveries;
-            stats.max_strain = stats.max_strain.max(report.max_strain);
-            stats.overstretched += report.overstretched;
-            if report.overstretched > 0 && !g.overstretched {
-                tracing::warn!(
-                    garment = %g.name,
-                    time_s = self.time_s,
-                    springs = report.overstretched,
-                    max_strain = report.max_strain,
-                    "the body is tearing the garment apart (springs stretched past 50%)"
-                );
+            for r in results {
+                stats.merge(&r?);
             }
-            g.overstretched = report.overstretched > 0;
-            stats.reseeds += (g.cache.stats().reseeds - reseeds_before) as u32;
-            if params.follow != FollowPolicy::None {
-                timed(&mut stats, Stage::Record, || record(g, &view));
-            }
-            if let Some(ds) = g.detail_surface.as_mut() {
-                // Where the particles ended the frame, for which faces touch the body.
-                timed(&mut stats, Stage::Penetration, || {
-                    let x = &g.cloth.state().x;
-                    distance_bounds(&g.cache, &g.collision_surface, &view, x, g.longest_edge, &mut g.distance_bound);
-                });
-                let body = BodyContext {
-                    coarse_distance: &g.distance_bound,
-                    surface: &g.collision_surface,
-                    // The end of the frame, read from one buffer.
-                    view: BodyView::still(body_cur),
-                    nearest: g.cache.nearest(),
-                    inside_test: params.cache.inside_test,
-                    body_travel_m: body_travel,
-                };
-                g.surface_report = ds.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;
+        } else {
+            for g in &mut self.garments {
+                stats.merge(&step_garment(g, &frame)?);
             }
         }
+        stats.wall_s = started.elapsed().as_secs_f64();
         Ok(stats)
     }
 
@@ -780,6 +734,106 @@ fn distance_bounds(
 }
 
 /// Records every particle's anchor on this frame's body, for the next frame.
+/// What every garment's step reads of the frame.
+struct FrameInputs<'a> {
+    params: &'a SceneParams,
+    /// The body at the frame's end (blend 1), with the frame's start.
+    view: BodyView<'a>,
+    body_prev: &'a [Vec3],
+    body_cur: &'a [Vec3],
+    /// The farthest a body vertex moved this frame (m).
+    body_travel: f32,
+    epoch: u64,
+    time_s: f64,
+    dt_s: f32,
+}
+
+/// One garment's frame once the body is posed: proximity, the coarse substeps with
+/// collision and following, and the surface stage; its own stage times.
+fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, SceneError> {
+    let FrameInputs { params, view, body_prev, body_cur, body_travel, dt_s, .. } = *frame;
+    let mut stats = FrameStats::default();
+    let reseeds_before = g.cache.stats().reseeds;
+    let surface = &g.collision_surface;
+    let start_view = BodyView { blend: 0.0, ..view };
+    timed(&mut stats, Stage::Proximity, || {
+        // The frame's start from one buffer: the same positions as blend 0, to
+        // the bit, at half the loads.
+        let start = BodyView::still(body_prev);
+        let x = &g.cloth.state().x;
+        g.cache.update(surface, &start, x, &mut g.oracle, frame.epoch);
+        g.cache.refresh(surface, &start, x);
+        distance_bounds(&g.cache, surface, &start, x, g.longest_edge, &mut g.distance_bound);
+    });
+    g.follow_weight.clear();
+    g.follow_weight.extend(g.anchors.iter().map(|a| params.follow.weight(a.distance())));
+    g.kinematic.clear();
+    g.kinematic.extend((0..g.cloth.model().n_particles()).map(|i| g.cloth.model().is_kinematic(i)));
+    let mut hook = BodyHook {
+        before: &mut g.scratch,
+        surface,
+        view: start_view,
+        anchors: &g.anchors,
+        follow_weight: &g.follow_weight,
+        frame_start_s: g.cloth.time_s(),
+        body_travel,
+        follow_s: 0.0,
+        cache: &mut g.cache,
+        attachments: &mut g.attachments,
+        kinematic: &g.kinematic,
+        bound: &mut g.distance_bound,
+        margin: params.collision_margin_m,
+        dt_frame: dt_s,
+        collide_s: 0.0,
+        contacts: 0,
+        body_step: 0.0,
+    };
+    let start = std::time::Instant::now();
+    let report =
+        g.cloth.step(dt_s, &mut hook).map_err(|source| SceneError::Coarse { garment: g.name.clone(), source })?;
+    let total = start.elapsed().as_secs_f64();
+    stats.add(Stage::Integrate, total - hook.collide_s - hook.follow_s);
+    stats.add(Stage::Collide, hook.collide_s);
+    stats.add(Stage::Follow, hook.follow_s);
+    stats.collisions += hook.contacts;
+    stats.substeps += report.substeps;
+    stats.recoveries += report.recoveries;
+    stats.max_strain = stats.max_strain.max(report.max_strain);
+    stats.overstretched += report.overstretched;
+    if report.overstretched > 0 && !g.overstretched {
+        tracing::warn!(
+            garment = %g.name,
+            time_s = frame.time_s,
+            springs = report.overstretched,
+            max_strain = report.max_strain,
+            "the body is tearing the garment apart (springs stretched past 50%)"
+        );
+    }
+    g.overstretched = report.overstretched > 0;
+    stats.reseeds += (g.cache.stats().reseeds - reseeds_before) as u32;
+    if params.follow != FollowPolicy::None {
+        timed(&mut stats, Stage::Record, || record(g, &view));
+    }
+    if let Some(ds) = g.detail_surface.as_mut() {
+        // Where the particles ended the frame, for which faces touch the body.
+        timed(&mut stats, Stage::Penetration, || {
+            let x = &g.cloth.state().x;
+            distance_bounds(&g.cache, &g.collision_surface, &view, x, g.longest_edge, &mut g.distance_bound);
+        });
+        let body = BodyContext {
+            coarse_distance: &g.distance_bound,
+            surface: &g.collision_surface,
+            // The end of the frame, read from one buffer.
+            view: BodyView::still(body_cur),
+            nearest: g.cache.nearest(),
+            inside_test: params.cache.inside_test,
+            body_travel_m: body_travel,
+        };
+        g.surface_report = ds.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;
+    }
+    Ok(stats)
+}
+
 fn record(g: &mut Garment, view: &BodyView<'_>) {
     let x = &g.cloth.state().x;
     for (i, a) in g.anchors.iter_mut().enumerate() {

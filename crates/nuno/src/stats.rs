@@ -85,9 +85,27 @@ pub struct FrameStats {
     /// the frame, over all garments: the body is tearing a garment apart (the legs
     /// through a skirt in a dance). Nothing blew up; the cloth is wrong there.
     pub overstretched: u32,
+    /// Wall-clock seconds of the whole [`crate::Scene::step`]: about the sum of the
+    /// stages when garments are stepped in turn, less with
+    /// [`crate::SceneParams::parallel_garments`] (the stages are then CPU time).
+    pub wall_s: f64,
 }
 
 impl FrameStats {
+    /// Adds `other`'s times and counters (a garment's, into the frame's); the strain is
+    /// the larger, the wall clock is left as it is.
+    pub fn merge(&mut self, other: &FrameStats) {
+        for (a, b) in self.seconds.iter_mut().zip(&other.seconds) {
+            *a += b;
+        }
+        self.substeps += other.substeps;
+        self.collisions += other.collisions;
+        self.reseeds += other.reseeds;
+        self.recoveries += other.recoveries;
+        self.max_strain = self.max_strain.max(other.max_strain);
+        self.overstretched += other.overstretched;
+    }
+
     /// Seconds spent in `stage`.
     pub fn stage_s(&self, stage: Stage) -> f64 {
         self.seconds[stage.index()]
@@ -126,6 +144,7 @@ pub struct StageTable {
     recoveries: u64,
     max_strain: f32,
     overstretched_frames: u64,
+    wall: f64,
 }
 
 impl StageTable {
@@ -142,6 +161,12 @@ impl StageTable {
         self.recoveries += u64::from(f.recoveries);
         self.max_strain = self.max_strain.max(f.max_strain);
         self.overstretched_frames += u64::from(f.overstretched > 0);
+        self.wall += f.wall_s;
+    }
+
+    /// Mean wall-clock milliseconds per [`crate::Scene::step`] ([`FrameStats::wall_s`]).
+    pub fn mean_wall_ms(&self) -> f64 {
+        if self.frames == 0 { 0.0 } else { 1e3 * self.wall / self.frames as f64 }
     }
 
     /// Frames that ended with a garment overstretched ([`FrameStats::overstretched`]).
@@ -174,6 +199,11 @@ impl fmt::Display for StageTable {
             }
         }
         writeln!(f, "{:<12} {:>10.3}", "frame", self.mean_frame_ms())?;
+        if self.wall > 0.0 {
+            // The step's wall clock: the stages and what lies between them, or less than
+            // their sum with garments stepped in parallel.
+            writeln!(f, "{:<12} {:>10.3}", "wall", self.mean_wall_ms())?;
+        }
         let per = |x: u64| if self.frames == 0 { 0.0 } else { x as f64 / self.frames as f64 };
         write!(
             f,
