@@ -733,7 +733,6 @@ fn distance_bounds(
     }
 }
 
-/// Records every particle's anchor on this frame's body, for the next frame.
 /// What every garment's step reads of the frame.
 struct FrameInputs<'a> {
     params: &'a SceneParams,
@@ -834,6 +833,7 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
     Ok(stats)
 }
 
+/// Records every particle's anchor on this frame's body, for the next frame.
 fn record(g: &mut Garment, view: &BodyView<'_>) {
     let x = &g.cloth.state().x;
     for (i, a) in g.anchors.iter_mut().enumerate() {
