@@ -96,3 +96,24 @@ fn simulate_writes_coarse_and_detail_frames_and_render_draws_them() {
     let err = String::from_utf8_lossy(&o.expect("runs").stderr).into_owned();
     assert!(err.contains("--write \"all\""), "{err}");
 }
+
+#[test]
+fn simulate_steps_several_garments_in_parallel() {
+    let out = nuno_testkit::scratch_dir("cli-parallel");
+    let garment = |name: &str| nuno_testkit::shared_data(&format!("garments/makehuman-on-female/{name}"));
+    let o = nuno()
+        .args(["simulate", "--garment"])
+        .arg(garment("skirt_pencil_on_female.obj"))
+        .arg("--garment")
+        .arg(garment("blouse_longsleeve_on_female.obj"))
+        .arg("--clip")
+        .arg(nuno_testkit::shared_data("mocap/cmu-mb/02_01.bvh"))
+        .args(["--seconds", "0.0", "--every", "0", "--coarse-only", "--parallel", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    // The stage times are summed over the threads; the wall line is the frame's.
+    assert!(stdout.contains("wall") && stdout.contains("60 frames"), "{stdout}");
+}
