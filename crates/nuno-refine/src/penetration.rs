@@ -38,9 +38,10 @@ impl ProbeHint {
 
 /// The body as refinement sees it: signed distances near the garment.
 ///
-/// Implementations keep a per-query hint (a body vertex, say) so that successive frames
-/// start where the last answer was found; the pipeline implements it with the
-/// nearest-vertex cache of `nuno-proximity`.
+/// [`Penetration`] keeps a [`ProbeHint`] per detail vertex and hands it to every probe
+/// of that vertex, so that successive frames start where the last answer was found;
+/// the pipeline implements the trait with walks seeded from the nearest-vertex cache
+/// of `nuno-proximity` and `locate_tracked` (the hint's triangle tried first).
 pub trait BodyProbe {
     /// A starting hint for detail points on patches around coarse vertex `v`.
     fn seed(&self, coarse_vertex: u32) -> u32;
