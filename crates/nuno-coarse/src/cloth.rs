@@ -63,6 +63,7 @@ pub struct Cloth {
     saved_contacts: Vec<Contact>,
     /// Per particle, the normal of its contact this substep (zero when free).
     held: Vec<Vec3>,
+    /// Per structural spring, its squared length before this substep's integration (m²).
     strain_before: Vec<f32>,
     time_s: f64,
     stats: SimStats,
@@ -245,9 +246,10 @@ impl Cloth {
 
     fn substep(&mut self, h: f32, hook: &mut dyn StepHook) -> Result<(), String> {
         hook.before_substep(self.time_s, h, &mut self.state);
+        // Squared lengths: the detector needs a ratio only past its bound (rare).
         self.strain_before.clear();
         for s in self.model.springs.iter().take(self.model.n_structural()) {
-            self.strain_before.push((self.state.x[s.j as usize] - self.state.x[s.i as usize]).norm() / s.rest_length_m);
+            self.strain_before.push((self.state.x[s.j as usize] - self.state.x[s.i as usize]).norm_squared());
         }
         let sys = System {
             model: &self.model,
@@ -290,9 +292,16 @@ impl Cloth {
     /// stays stretched without growing, and is not the integrator's failure.)
     fn check_strain(&self) -> Result<(), String> {
         let lim = &self.params.blowup;
-        for (s, &before) in self.model.springs.iter().zip(&self.strain_before) {
-            let ratio = (self.state.x[s.j as usize] - self.state.x[s.i as usize]).norm() / s.rest_length_m;
-            let growing = ratio > 1.0 + lim.max_strain && ratio - before > lim.max_strain_growth;
+        let bound = 1.0 + lim.max_strain;
+        for (s, &before2) in self.model.springs.iter().zip(&self.strain_before) {
+            let len2 = (self.state.x[s.j as usize] - self.state.x[s.i as usize]).norm_squared();
+            // Under the bound with margin for rounding: neither test below can trip.
+            if len2 < (0.999 * bound * s.rest_length_m).powi(2) {
+                continue;
+            }
+            let ratio = len2.sqrt() / s.rest_length_m;
+            let before = before2.sqrt() / s.rest_length_m;
+            let growing = ratio > bound && ratio - before > lim.max_strain_growth;
             // Beyond twice the bound nothing physical holds a spring: trip regardless.
             if growing || ratio > 1.0 + 2.0 * lim.max_strain {
                 return Err(format!(
