@@ -491,10 +491,7 @@ const HINT_WITHIN_M: f32 = 0.05;
 /// out: 70); the blouse's misses are mostly on another body part (6 of 67). With the
 /// hint the pants' agreement went 99.85 → 99.93%.
 fn beyond_ring(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u32) -> u32 {
-    let dist2 = |t: u32| {
-        let [a, b, c] = view.triangle(surface, t);
-        closest_point_on_triangle(p, a, b, c).dist2
-    };
+    let dist2 = |t: u32| view.closest_point(surface, t, p).dist2;
     let own = surface.triangles_of(v);
     let near = own.iter().map(|&t| dist2(t)).fold(f32::INFINITY, f32::min);
     let mut best = (u32::MAX, near);
@@ -646,10 +643,7 @@ fn outside_over(
     }
     let from_v = p - view.position(v);
     let in_front = |f: u32| from_v.dot(&normals[f as usize]) > 0.0;
-    let on = |t: u32| {
-        let [a, b, c] = view.triangle(surface, t);
-        closest_point_on_triangle(p, a, b, c)
-    };
+    let on = |t: u32| view.closest_point(surface, t, p);
     let cp = on(t);
     let (t, cp, normal, own) = match cp.feature {
         Feature::Face => (t, cp, normals[t as usize], [t, t]),
@@ -741,8 +735,7 @@ pub(crate) fn classify(
         }
     }
     if (hint as usize) < surface.triangles().len() {
-        let [a, b, c] = view.triangle(surface, hint);
-        let cp = closest_point_on_triangle(p, a, b, c);
+        let cp = view.closest_point(surface, hint, p);
         if best.is_none_or(|(_, b)| cp.dist2 < b.dist2) {
             best = Some((hint, cp));
         }

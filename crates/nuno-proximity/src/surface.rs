@@ -1,3 +1,4 @@
+use nuno_mesh::geometry::{ClosestPoint, closest_point_on_triangle};
 use nuno_mesh::{Adjacency, Face, PolyMesh, Topology};
 
 use crate::{ProximityError, Vec3};
@@ -193,6 +194,13 @@ impl<'a> BodyView<'a> {
     pub fn triangle(&self, surface: &BodySurface, t: u32) -> [Vec3; 3] {
         let [a, b, c] = surface.triangles[t as usize];
         [self.position(a), self.position(b), self.position(c)]
+    }
+
+    /// The closest point of triangle `t` to `p`.
+    #[inline]
+    pub fn closest_point(&self, surface: &BodySurface, t: u32, p: Vec3) -> ClosestPoint {
+        let [a, b, c] = self.triangle(surface, t);
+        closest_point_on_triangle(p, a, b, c)
     }
 
     /// Unit normal of triangle `t` (zero for a degenerate one).
