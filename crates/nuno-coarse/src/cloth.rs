@@ -64,7 +64,7 @@ pub struct Cloth {
     /// Per particle, the normal of its contact this substep (zero when free).
     held: Vec<Vec3>,
     /// Per structural spring, its squared length before this substep's integration (m²).
-    strain_before: Vec<f32>,
+    len2_before: Vec<f32>,
     time_s: f64,
     stats: SimStats,
     dt_scale: f32,
@@ -100,7 +100,7 @@ impl Cloth {
             contacts: Vec::new(),
             saved_contacts: Vec::new(),
             held: Vec::new(),
-            strain_before: Vec::new(),
+            len2_before: Vec::new(),
             time_s: 0.0,
             stats: SimStats::default(),
             dt_scale: 1.0,
@@ -247,9 +247,9 @@ impl Cloth {
     fn substep(&mut self, h: f32, hook: &mut dyn StepHook) -> Result<(), String> {
         hook.before_substep(self.time_s, h, &mut self.state);
         // Squared lengths: the detector needs a ratio only past its bound (rare).
-        self.strain_before.clear();
+        self.len2_before.clear();
         for s in self.model.springs.iter().take(self.model.n_structural()) {
-            self.strain_before.push((self.state.x[s.j as usize] - self.state.x[s.i as usize]).norm_squared());
+            self.len2_before.push((self.state.x[s.j as usize] - self.state.x[s.i as usize]).norm_squared());
         }
         let sys = System {
             model: &self.model,
@@ -293,7 +293,7 @@ impl Cloth {
     fn check_strain(&self) -> Result<(), String> {
         let lim = &self.params.blowup;
         let bound = 1.0 + lim.max_strain;
-        for (s, &before2) in self.model.springs.iter().zip(&self.strain_before) {
+        for (s, &before2) in self.model.springs.iter().zip(&self.len2_before) {
             let len2 = (self.state.x[s.j as usize] - self.state.x[s.i as usize]).norm_squared();
             // Under the bound with margin for rounding: neither test below can trip.
             if len2 < (0.999 * bound * s.rest_length_m).powi(2) {

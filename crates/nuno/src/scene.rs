@@ -442,14 +442,12 @@ impl Scene {
         timed(&mut stats, Stage::Body, || self.pose_body());
         let params = self.params;
         let (body_prev, body_cur) = (&self.body_prev, &self.body_cur);
-        let view = BodyView { current: body_cur, previous: body_prev, blend: 1.0 };
         // The largest distance a body vertex moves this frame bounds how fast the body
         // can approach a particle inside it.
         let body_travel =
             body_prev.iter().zip(body_cur.iter()).map(|(a, b)| (b - a).norm_squared()).fold(0.0f32, f32::max).sqrt();
         let frame = FrameInputs {
             params: &params,
-            view,
             body_prev,
             body_cur,
             body_travel,
@@ -736,8 +734,7 @@ fn distance_bounds(
 /// What every garment's step reads of the frame.
 struct FrameInputs<'a> {
     params: &'a SceneParams,
-    /// The body at the frame's end (blend 1), with the frame's start.
-    view: BodyView<'a>,
+    /// The body's vertices at the frame's start and end.
     body_prev: &'a [Vec3],
     body_cur: &'a [Vec3],
     /// The farthest a body vertex moved this frame (m).
@@ -750,7 +747,9 @@ struct FrameInputs<'a> {
 /// One garment's frame once the body is posed: proximity, the coarse substeps with
 /// collision and following, and the surface stage; its own stage times.
 fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, SceneError> {
-    let FrameInputs { params, view, body_prev, body_cur, body_travel, dt_s, .. } = *frame;
+    let FrameInputs { params, body_prev, body_cur, body_travel, dt_s, .. } = *frame;
+    // The frame's end, blended from its start (what the substeps end at).
+    let view = BodyView { current: body_cur, previous: body_prev, blend: 1.0 };
     let mut stats = FrameStats::default();
     let reseeds_before = g.cache.stats().reseeds;
     let surface = &g.collision_surface;
