@@ -90,6 +90,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         ms_per_frame: 0.0,
     };
     let skirt = garment.contains("skirt");
+    let bands = if skirt { girth_bands(&scene.garments()[0].cage.mesh.positions) } else { Vec::new() };
     o.closures = scene.garments()[0].closures.len();
     let start = std::time::Instant::now();
     for f in 0..frames {
@@ -114,7 +115,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
             }
         }
         if skirt {
-            let demand = girth_demand(&g.cage.mesh.positions, &x, g.collision_surface.vertices(), &body_now);
+            let demand = girth_demand(&bands, &x, g.collision_surface.vertices(), &body_now);
             o.worst_girth_demand = o.worst_girth_demand.max(demand);
             o.frames_strained_by_girth += usize::from(st.max_strain > 0.10 && demand > 0.10);
         }
@@ -156,7 +157,27 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
 /// the skirt at that height is stretched by more than 10% on average, whatever the
 /// simulation does, unless the skirt rides up. (Bands whose rest hull is under 80% of
 /// the median band's, the partial rings at an attached waistband, are skipped.)
-fn girth_demand(rest: &[Vec3], now: &[Vec3], region: &[u32], body: &[Vec3]) -> f32 {
+fn girth_demand(bands: &[(Vec<usize>, f32)], now: &[Vec3], region: &[u32], body: &[Vec3]) -> f32 {
+    let mut worst = f32::NEG_INFINITY;
+    for (members, girth) in bands {
+        let height = members.iter().map(|&i| now[i].y).sum::<f32>() / members.len() as f32;
+        let slab: Vec<[f32; 2]> = region
+            .iter()
+            .map(|&v| body[v as usize])
+            .filter(|p| (p.y - height).abs() < 0.01)
+            .map(|p| [p.x, p.z])
+            .collect();
+        if slab.len() >= 12 {
+            worst = worst.max(hull_perimeter(slab) / girth - 1.0);
+        }
+    }
+    worst
+}
+
+/// The rest bands [`girth_demand`] measures (fixed for a garment): the cage vertices
+/// of each 3 cm band of rest heights with the band's rest hull perimeter, those under
+/// 80% of the median band's left out.
+fn girth_bands(rest: &[Vec3]) -> Vec<(Vec<usize>, f32)> {
     let (lo, hi) = rest.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), p| (l.min(p.y), h.max(p.y)));
     let mut bands = Vec::new();
     let mut y = lo + 0.015;
@@ -171,20 +192,8 @@ fn girth_demand(rest: &[Vec3], now: &[Vec3], region: &[u32], body: &[Vec3]) -> f
     let mut girths: Vec<f32> = bands.iter().map(|b| b.1).collect();
     girths.sort_by(f32::total_cmp);
     let median = girths.get(girths.len() / 2).copied().unwrap_or(0.0);
-    let mut worst = f32::NEG_INFINITY;
-    for (members, girth) in bands.iter().filter(|b| b.1 >= 0.8 * median) {
-        let height = members.iter().map(|&i| now[i].y).sum::<f32>() / members.len() as f32;
-        let slab: Vec<[f32; 2]> = region
-            .iter()
-            .map(|&v| body[v as usize])
-            .filter(|p| (p.y - height).abs() < 0.01)
-            .map(|p| [p.x, p.z])
-            .collect();
-        if slab.len() >= 12 {
-            worst = worst.max(hull_perimeter(slab) / girth - 1.0);
-        }
-    }
-    worst
+    bands.retain(|b| b.1 >= 0.8 * median);
+    bands
 }
 
 /// Perimeter of the convex hull of points in a plane (monotone chain).
