@@ -25,7 +25,7 @@ use nuno::body::bvh::Bvh;
 use nuno::mesh::LengthUnit;
 use nuno::mesh::Vec3;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
-use nuno::proximity::BodyView;
+use nuno::proximity::{BodyView, Oracle};
 use nuno::{GarmentSpec, MotionSource, Scene, SceneParams};
 use nuno_testkit::shared_data;
 
@@ -40,10 +40,14 @@ struct Outcome {
     worst_attach_mm: f32,
     /// Largest strain of a spring between two attached particles.
     worst_attached_strain: f32,
+    /// (agreeing, near-body queries) of the cache after a proximity stage run on each
+    /// frame's end (see [`run`]).
     cache_agree: (usize, usize),
     /// Disagreements where the two closest points are equally near (within 1 mm): two
     /// limbs equidistant from the particle.
     cache_ties: usize,
+    /// The same as `cache_agree`, of the cache as the substeps left it.
+    cache_agree_left: (usize, usize),
     /// Skirts: the largest girth the legs demanded of a horizontal ring of the skirt
     /// (see [`girth_demand`]), and the frames over 10% strain where it exceeded 10%.
     worst_girth_demand: f32,
@@ -82,6 +86,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         worst_attached_strain: 0.0,
         cache_agree: (0, 0),
         cache_ties: 0,
+        cache_agree_left: (0, 0),
         worst_girth_demand: f32::NEG_INFINITY,
         frames_strained_by_girth: 0,
         closures: 0,
@@ -92,6 +97,9 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
     let skirt = garment.contains("skirt");
     let bands = if skirt { girth_bands(&scene.garments()[0].cage.mesh.positions) } else { Vec::new() };
     o.closures = scene.garments()[0].closures.len();
+    // Never consulted (the cache copies below are seeded), but `update` takes one.
+    let mut unused_oracle =
+        Oracle::new(&scene.garments()[0].collision_surface, scene.body_positions()).expect("oracle");
     let start = std::time::Instant::now();
     for f in 0..frames {
         let st = scene.step(1.0 / 60.0).unwrap_or_else(|e| panic!("{clip} {garment} frame {f}: {e}"));
@@ -129,18 +137,31 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
             let d = (a.place(&g.collision_surface, &view) - x[*i as usize]).norm() * 1e3;
             o.worst_attach_mm = o.worst_attach_mm.max(d);
         }
-        // Cache against the oracle, for particles within 5 cm of the body.
-        let contacts: Vec<_> = (0..x.len()).map(|i| g.cache().query(&g.collision_surface, &view, i, x[i])).collect();
+        // Cache against the oracle, for particles within 5 cm of the body, two ways.
+        // The acceptance: what the proximity stage answers for these positions on this
+        // pose, its update and refresh run on a copy of the cache (the next frame's
+        // stage, which the simulation then walks from). Reported beside it: the cache
+        // as the substeps left it, each particle's vertex as of its last walk (a
+        // particle the distance bound exempted from tracking still has the frame
+        // start's, and the body has moved a frame since).
+        let surface = &g.collision_surface;
+        let mut next = g.cache().clone();
+        next.update(surface, &view, &x, &mut unused_oracle, 0);
+        next.refresh(surface, &view, &x);
+        let staged: Vec<_> = (0..x.len()).map(|i| next.query(surface, &view, i, x[i])).collect();
+        let left: Vec<_> = (0..x.len()).map(|i| g.cache().query(surface, &view, i, x[i])).collect();
         let oracle_answers: Vec<_> = {
             let oracle = scene.region_oracle(0);
             x.iter().map(|&p| oracle.query(p)).collect()
         };
-        for (c, a) in contacts.iter().zip(&oracle_answers) {
+        for ((c, l), a) in staged.iter().zip(&left).zip(&oracle_answers) {
             if a.distance < 0.05 {
                 o.cache_agree.1 += 1;
                 let agrees = (c.closest - a.closest).norm() <= 0.005;
                 o.cache_agree.0 += usize::from(agrees);
                 o.cache_ties += usize::from(!agrees && (c.signed_distance.abs() - a.distance).abs() <= 0.001);
+                o.cache_agree_left.1 += 1;
+                o.cache_agree_left.0 += usize::from((l.closest - a.closest).norm() <= 0.005);
             }
         }
     }
@@ -241,8 +262,9 @@ fn garments_ride_real_motion() {
     for &(clip, garment, seconds, depth_bound, strain_bound, agree_bound) in cases {
         let o = run(clip, garment, seconds);
         let agree = 100.0 * o.cache_agree.0 as f64 / o.cache_agree.1.max(1) as f64;
+        let agree_left = 100.0 * o.cache_agree_left.0 as f64 / o.cache_agree_left.1.max(1) as f64;
         let line = format!(
-            "{clip} {garment}: {} frames; deepest {:.1} mm ({} frames deeper than 2 mm); peak strain {:.1}% ({} frames over 10%, {} flagged overstretched past 50%); attached within {:.2} mm; cache closest point within 5 mm of the oracle's for {agree:.2}% of {} near-body queries ({} of the misses equally near, within 1 mm); {:.1} ms/frame (test build, with the oracle checks)",
+            "{clip} {garment}: {} frames; deepest {:.1} mm ({} frames deeper than 2 mm); peak strain {:.1}% ({} frames over 10%, {} flagged overstretched past 50%); attached within {:.2} mm; cache closest point within 5 mm of the oracle's for {agree:.2}% of {} near-body queries ({} of the misses equally near, within 1 mm), {agree_left:.2}% as the substeps left it; {:.1} ms/frame (test build, with the oracle checks)",
             o.frames,
             o.worst_depth_mm,
             o.frames_deeper_2mm,
