@@ -1,4 +1,4 @@
-use crate::{BodySurface, BodyView, Oracle, ProximityError, Vec3};
+use crate::{BodySurface, BodyView, Oracle, ProximityError, Vec3, VertexGrid};
 use nuno_mesh::Adjacency;
 use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 
@@ -43,6 +43,12 @@ pub struct CacheParams {
     /// stride pushed into the other leg, measured), and a wrong large distance would
     /// also exempt it from collision checks.
     pub verify_beyond_m: f32,
+    /// Points whose nearest vertex is nearer than this (m) get the exact nearest vertex
+    /// of the surface on every refresh, from a grid of its vertices rebuilt for it
+    /// ([`VertexGrid`]). Default 0.06: the cache's agreement with the exact closest
+    /// point is judged within 5 cm of the body, and a vertex is at most a body edge
+    /// (~1 cm) farther than the surface.
+    pub exact_within_m: f32,
 }
 
 impl Default for CacheParams {
@@ -54,6 +60,7 @@ impl Default for CacheParams {
             max_walk_steps: 256,
             refresh_period: 4,
             verify_beyond_m: 0.02,
+            exact_within_m: 0.06,
         }
     }
 }
@@ -70,6 +77,9 @@ pub struct CacheStats {
     pub reseeds: u64,
     /// Points whose walk a landmark restart improved (it had been stuck).
     pub landmark_fixes: u64,
+    /// Points the grid of [`CacheParams::exact_within_m`] moved to a nearer vertex
+    /// than every walk found.
+    pub exact_fixes: u64,
 }
 
 /// What the cache knows about one point after an update.
@@ -118,6 +128,8 @@ pub struct NearestCache {
     landmark_blend: Option<f32>,
     /// Which points are neighbours (the cloth's edges), for seeding from each other.
     point_neighbors: Adjacency,
+    /// The surface's vertices at the last refresh's view.
+    grid: VertexGrid,
 }
 
 impl NearestCache {
@@ -136,6 +148,7 @@ impl NearestCache {
             landmark_positions: Vec::new(),
             landmark_blend: None,
             point_neighbors: no_neighbors(n_points),
+            grid: VertexGrid::default(),
         }
     }
 
@@ -268,20 +281,36 @@ impl NearestCache {
         }
     }
 
-    /// Restarts a rotating share (1 in `refresh_period`) of the points, and every point
-    /// farther than `verify_beyond_m` from its vertex, from the two landmarks nearest
-    /// to them, and keeps a walk that ends closer than the cached one.
+    /// Puts every point back in the right basin of the distance field, once per frame
+    /// (call it after [`NearestCache::update`], with the same view).
     ///
     /// Walks descend to local minima of the vertex distance; where two body parts come
     /// close (inner thighs, armpits) a point can track into the wrong basin and stay
-    /// there. This recovers it without an exact query: 256 distances and two walks per
-    /// restarted point. Call it once per frame, after [`NearestCache::update`].
+    /// there. So:
+    ///
+    /// - A point outside at its last track and nearer than
+    ///   [`CacheParams::exact_within_m`] to its vertex gets the exact nearest vertex of
+    ///   the surface from a [`VertexGrid`] of the view's positions, rebuilt here (a
+    ///   counting sort of the surface's vertices); the vertex it had becomes its
+    ///   alternate, the basin it came from.
+    /// - A point inside keeps the basin it is in: the exact nearest vertex of a point
+    ///   centimetres inside a leg may be on the other leg, and pushing it out there
+    ///   would take it through the body (the dance's torn skirt, deepest particle,
+    ///   median of seven runs: 112 mm exact for every point, 101 mm for those outside).
+    ///   It and the points farther away are restarted as before the grid: a rotating
+    ///   share (1 in `refresh_period`) and those farther than `verify_beyond_m` from the
+    ///   two landmarks nearest to them (256 distances and two walks each), a walk that
+    ///   ends closer than the cached one kept.
     pub fn refresh(&mut self, surface: &BodySurface, view: &BodyView<'_>, points: &[Vec3]) {
         if !self.seeded || self.nearest.len() != points.len() {
             return;
         }
         // The body moved since the last refresh: landmark positions are stale.
         self.landmark_blend = None;
+        let exact_within = self.params.exact_within_m;
+        if exact_within > 0.0 {
+            self.grid.rebuild(surface.vertices(), view);
+        }
         let period = self.params.refresh_period.max(1) as usize;
         let phase = self.phase as usize % period;
         self.phase = self.phase.wrapping_add(1);
@@ -292,6 +321,19 @@ impl NearestCache {
             let scheduled = i % period == phase || suspicious;
             let p = points[i];
             let current = (self.nearest[i], (view.position(self.nearest[i]) - p).norm_squared());
+            if self.last_distance[i] < exact_within && !self.inside[i] {
+                // The exact nearest vertex, which no restart can beat; the vertex it
+                // replaces, in the basin the point came from, is the runner-up.
+                if let Some((v, d2)) = self.grid.nearest_within(p, current.1)
+                    && v != current.0
+                {
+                    self.stats.exact_fixes += 1;
+                    self.alternate[i] = current.0;
+                    self.nearest[i] = v;
+                    self.last_distance[i] = d2.sqrt();
+                }
+                continue;
+            }
             // A neighbour's vertex nearer to the point than its own proves the point's
             // walk stuck: walk on from there (every frame, it costs a distance each).
             let nearer = self.nearer_neighbor_vertex(view, i, p, current.1);

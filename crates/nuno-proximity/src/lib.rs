@@ -4,9 +4,12 @@
 //! # The cache (M5)
 //! [`NearestCache`] keeps one body vertex per query point. Each update starts from the
 //! previous one and walks downhill over the body's vertex graph (after Igarashi et al.)
-//! on the *current* skinned body: no acceleration structure is rebuilt per frame. A
+//! on the *current* skinned body: no bounding-volume hierarchy is rebuilt per frame. A
 //! walk that ends far from its point after a jump (the first frame, a teleport, a
 //! looped clip) is re-seeded by an exact query ([`Oracle`], parry3d), and counted.
+//! Once per frame a hashed grid of the body's vertices ([`VertexGrid`], a counting
+//! sort) gives the points near the body their exact nearest vertex, where a walk is
+//! stuck on the wrong body part; the substeps in between only walk.
 //!
 //! # Inside or outside
 //! The paper's test ([`InsideTest::BehindAllFaces`]): a point is inside when it lies
@@ -31,6 +34,7 @@
 
 mod anchor;
 mod cache;
+mod grid;
 mod oracle;
 mod surface;
 
@@ -39,6 +43,7 @@ pub use cache::{
     CacheParams, CacheStats, Contact, InsideTest, NearestCache, TRACKED_WALK_STEPS, classify_nearer, locate,
     locate_tracked, triangle_normals, walk_from,
 };
+pub use grid::VertexGrid;
 pub use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 pub use oracle::{Oracle, OracleAnswer};
 pub use surface::{BodySurface, BodyView};

@@ -1,5 +1,6 @@
 //! The cache, the side tests and anchors on surfaces with known answers.
 
+use nuno_mesh::Face;
 use nuno_mesh::shapes::uv_sphere;
 use nuno_proximity::{
     Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, InsideTest, NearestCache, Oracle, TRACKED_WALK_STEPS,
@@ -208,4 +209,60 @@ fn a_tracked_triangle_gives_the_full_answer_where_the_point_is_in_front_of_its_f
     let p = at(0, 0);
     let c = locate_tracked(&surface, &view, &[], p, [last[0].0; 2], last[0].1, test);
     assert_eq!(c, locate(&surface, &view, p, [last[0].0; 2], TRACKED_WALK_STEPS, test));
+}
+
+/// Two separate balls, like two thighs: a point beside one keeps its nearest vertex
+/// there as the other swings nearer, since no walk crosses from one ball to the other.
+/// The refresh's grid moves it to the nearer ball at once, keeps the ball it came from
+/// as the alternate, and the closest point is then the exact one; without the grid
+/// (and with the landmark restarts not due) it stays on the far ball.
+#[test]
+fn the_refresh_finds_the_nearer_of_two_limbs_no_walk_reaches() {
+    let a = uv_sphere(Vec3::new(-0.1, 0.0, 0.0), 0.08, 24, 12);
+    let b = uv_sphere(Vec3::new(0.1, 0.0, 0.0), 0.08, 24, 12);
+    let mut legs = a.clone();
+    let offset = a.positions.len() as u32;
+    legs.positions.extend(&b.positions);
+    legs.faces.extend(b.faces.iter().map(|f| match f {
+        Face::Tri(v) => Face::Tri(v.map(|x| x + offset)),
+        Face::Quad(v) => Face::Quad(v.map(|x| x + offset)),
+    }));
+    let surface = BodySurface::new(&legs).expect("two closed balls");
+    let mut oracle = Oracle::new(&surface, &legs.positions).expect("oracle");
+    // Point 2 (the landmark restarts visit it on the third refresh only, phase 2 of
+    // 1000): 15 mm off ball A, 25 mm off ball B.
+    let points = [Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.0, -0.5, 0.0), Vec3::new(-0.005, 0.0, 0.0)];
+    let swung: Vec<Vec3> = legs
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(v, &q)| if v < offset as usize { q } else { q - Vec3::new(0.02, 0.0, 0.0) })
+        .collect();
+    let nearest_ball = |cache: &NearestCache| if cache.nearest()[2] < offset { 'A' } else { 'B' };
+    for exact_within_m in [0.0, CacheParams::default().exact_within_m] {
+        let params = CacheParams { refresh_period: 1000, exact_within_m, ..Default::default() };
+        let mut cache = NearestCache::new(points.len(), params);
+        let still = BodyView::still(&legs.positions);
+        cache.update(&surface, &still, &points, &mut oracle, 0);
+        cache.refresh(&surface, &still, &points);
+        assert_eq!(nearest_ball(&cache), 'A', "at rest ball A is nearer");
+        // Ball B swings 2 cm towards the point: 5 mm away now.
+        let view = BodyView::still(&swung);
+        cache.update(&surface, &view, &points, &mut oracle, 1);
+        cache.refresh(&surface, &view, &points);
+        let c = cache.query(&surface, &view, 2, points[2]);
+        if exact_within_m == 0.0 {
+            assert_eq!(nearest_ball(&cache), 'A', "no walk crosses between the balls");
+            assert_eq!(cache.stats().exact_fixes, 0);
+        } else {
+            assert_eq!(nearest_ball(&cache), 'B', "the grid finds the nearer ball");
+            assert_eq!(cache.stats().exact_fixes, 1);
+            oracle.refit(&swung);
+            let truth = oracle.query(points[2]);
+            assert!((c.closest - truth.closest).norm() < 1e-4, "{:?} vs {:?}", c.closest, truth.closest);
+            // The ball it came from is kept as the alternate: moved back, A wins again.
+            cache.update(&surface, &still, &points, &mut oracle, 2);
+            assert_eq!(nearest_ball(&cache), 'A', "the alternate walks on ball A");
+        }
+    }
 }

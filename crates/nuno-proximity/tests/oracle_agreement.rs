@@ -182,12 +182,14 @@ fn cache_agrees_with_the_oracle_on_real_poses() {
                 pct(wrong, n)
             );
         }
-        // Measured (docs/proximity.md): the pseudo-normal test has 28–40% of the paper's
-        // wrong-side rate; tracking keeps the distance within 1 mm for ≥ 95% of points
-        // outside in this adversarial set (points 0–3 cm off every body vertex, many
-        // between body parts); fresh-seeded the same points agree for 99.9%.
+        // Measured (docs/proximity.md): the pseudo-normal test has 7–18% of the paper's
+        // wrong-side rate; with the refresh's exact nearest vertex (`VertexGrid`) the
+        // closest point is within 5 mm of the oracle's for 99.6–99.7% of this
+        // adversarial set (points 0–3 cm off every body vertex, many between body
+        // parts; walks and landmark restarts alone: 95.4–97.6%), and the distance within
+        // 1 mm for 99.8–99.9% of the points outside (96.2–97.9%).
         assert!(
-            2 * r.wrong_side_pseudo <= r.wrong_side_paper,
+            4 * r.wrong_side_pseudo <= r.wrong_side_paper,
             "pseudo-normal test: {} vs paper {}",
             r.wrong_side_pseudo,
             r.wrong_side_paper
@@ -206,6 +208,12 @@ fn cache_agrees_with_the_oracle_on_real_poses() {
         assert_eq!((side, nearer), (0, 0), "{clip}: tracked answers of the other side or nearer (of {n})");
         assert!(off_01 * 100 <= n && off_1 * 2000 <= n, "{clip}: tracked answers off the full one: {:?}", r.tracked);
         let (n, _, _, dist_ok) = r.bands[0];
-        assert!(dist_ok as f64 >= 0.94 * n as f64, "{clip}: outside distance within 1 mm for only {dist_ok} of {n}");
+        assert!(dist_ok as f64 >= 0.995 * n as f64, "{clip}: outside distance within 1 mm for only {dist_ok} of {n}");
+        assert!(
+            r.closest_within_5mm as f64 >= 0.994 * r.queries as f64,
+            "{clip}: closest point within 5 mm for only {} of {}",
+            r.closest_within_5mm,
+            r.queries
+        );
     }
 }
