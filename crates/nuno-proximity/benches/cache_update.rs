@@ -1,7 +1,8 @@
 //! The nearest-vertex cache (M5) against an exact BVH query per point, on the default
 //! 13,380-vertex body moving between two poses (hips and legs turned ~10° per frame):
 //! one cache update for ~300 and ~3,000 query points, against rebuilding a parry BVH
-//! and querying every point, and against refitting it and querying. Same run, so the
+//! and querying every point, and against refitting it and querying; and an update with
+//! the once-per-frame refresh, with and without its vertex grid. Same run, so the
 //! ratios are the figures to read.
 
 use std::hint::black_box;
@@ -57,6 +58,23 @@ fn bench(c: &mut Criterion) {
                 black_box(cache.nearest()[0])
             })
         });
+        // The once-per-frame refresh too: with the grid's exact nearest vertex for the
+        // points near the body (the default), and with landmark restarts alone.
+        for (label, exact_within_m) in [("grid", CacheParams::default().exact_within_m), ("landmarks", 0.0)] {
+            let mut cache = NearestCache::new(n_points, CacheParams { exact_within_m, ..Default::default() });
+            cache.update(&surface, &BodyView::still(&rest), &pts_a, &mut oracle, epoch);
+            group.bench_function(format!("cache_update_refresh_{label}_{n_points}"), |b| {
+                b.iter(|| {
+                    flip = !flip;
+                    epoch += 1;
+                    let (pos, p) = if flip { (&posed, &pts_b) } else { (&rest, &pts_a) };
+                    let view = BodyView::still(pos);
+                    cache.update(&surface, &view, p, &mut oracle, epoch);
+                    cache.refresh(&surface, &view, p);
+                    black_box(cache.nearest()[0])
+                })
+            });
+        }
         group.bench_function(format!("bvh_rebuild_and_query_{n_points}"), |b| {
             b.iter(|| {
                 flip = !flip;
