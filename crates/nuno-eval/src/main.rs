@@ -46,7 +46,7 @@ enum Command {
         #[arg(long, default_value = "docs/pipeline")]
         out: PathBuf,
         /// Runs per case.
-        #[arg(long, default_value_t = 5)]
+        #[arg(long, default_value_t = 7)]
         runs: usize,
         /// How much later each run starts the clip than the one before (ms).
         #[arg(long, default_value_t = 0.25)]
