@@ -189,8 +189,9 @@ pub struct SceneParams {
     /// Past the clip's end: hold the last frame (default; capture clips do not loop
     /// seamlessly, and a jump back to the start is a teleport) or loop.
     pub playback: Playback,
-    /// Step each garment on a thread of its own (scoped `std` threads, started every
-    /// frame) once the body is posed. Garments do not touch each other (no cloth–cloth
+    /// Step the garments at once once the body is posed: the first on the calling
+    /// thread, each other one on a thread of its own (scoped `std` threads, started
+    /// every frame). Garments do not touch each other (no cloth–cloth
     /// contact), so the result is the same to the bit as stepping them in turn. The
     /// stage times of [`FrameStats`] are then summed over the threads (CPU time) and
     /// [`FrameStats::wall_s`] is what the frame took. Default false: one thread, and a
@@ -456,13 +457,21 @@ impl Scene {
             dt_s,
         };
         if params.parallel_garments && self.garments.len() > 1 {
-            let results: Vec<Result<FrameStats, SceneError>> = std::thread::scope(|s| {
-                let frame = &frame;
-                let running: Vec<_> =
-                    self.garments.iter_mut().map(|g| s.spawn(move || step_garment(g, frame))).collect();
-                running.into_iter().map(|h| h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))).collect()
-            });
-            for r in results {
+            // The first garment on this thread, the others on one thread each: the
+            // caller would only wait otherwise, and a start is saved per frame.
+            let (first, rest) = self.garments.split_at_mut(1);
+            let (mine, theirs): (Result<FrameStats, SceneError>, Vec<Result<FrameStats, SceneError>>) =
+                std::thread::scope(|s| {
+                    let frame = &frame;
+                    let running: Vec<_> = rest.iter_mut().map(|g| s.spawn(move || step_garment(g, frame))).collect();
+                    let mine = step_garment(&mut first[0], frame);
+                    let theirs = running
+                        .into_iter()
+                        .map(|h| h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+                        .collect();
+                    (mine, theirs)
+                });
+            for r in std::iter::once(mine).chain(theirs) {
                 stats.merge(&r?);
             }
         } else {
