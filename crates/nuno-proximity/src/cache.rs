@@ -34,11 +34,12 @@ pub struct CacheParams {
     /// Most steps of one walk. Default 256 (a walk across a limb is ~30).
     pub max_walk_steps: u32,
     /// [`NearestCache::refresh`] restarts one point in this many from the landmarks
-    /// per call. Default 4: with one refresh per frame, a walk stuck in a wrong local
+    /// per call (of those the grid of `exact_within_m` does not cover: inside, or
+    /// farther). Default 4: with one refresh per frame, a walk stuck in a wrong local
     /// minimum (between the legs, under the arm) recovers within 4 frames.
     pub refresh_period: u32,
-    /// Points whose nearest vertex is farther than this (m) are restarted from the
-    /// landmarks on *every* refresh. Default 0.02. A point far from its cached vertex
+    /// Points whose nearest vertex is farther than this (m), and that the grid does not
+    /// cover, are restarted from the landmarks on *every* refresh. Default 0.02. A point far from its cached vertex
     /// is where a walk is most likely stuck on the wrong limb (a skirt particle that a
     /// stride pushed into the other leg, measured), and a wrong large distance would
     /// also exempt it from collision checks.
