@@ -1,6 +1,6 @@
 //! CPU twins of the WGSL kernels: same inputs, same outputs, the oracle for GPU tests.
 
-use crate::layout::{DisplaceParams, GpuOwner, GpuVec4, PN_BASIS_WORDS, PN_CONTROL_PER_PATCH};
+use crate::layout::{DisplaceParams, GpuOwner, GpuVec4, PN_BASIS_WORDS, PN_CONTROL_PER_PATCH, ShadeParams};
 
 /// Twin of `displace.wgsl`: `out[i] = smooth[i] + heights[i] * directions[i]`, `w = 1`.
 ///
@@ -54,5 +54,44 @@ pub fn pn_eval(control: &[GpuVec4], owner: &[GpuOwner], basis: &[GpuVec4], out: 
         let nrm = if len > 1e-10 { [m[0] / len, m[1] / len, m[2] / len] } else { [c0[0], c0[1], c0[2]] };
         out[2 * i] = [p[0], p[1], p[2], 1.0];
         out[2 * i + 1] = [nrm[0], nrm[1], nrm[2], 0.0];
+    }
+}
+
+/// Twin of `shade.wgsl`: per detail vertex `i`, `m = Σ (b − a) × (c − a)` over its fan's
+/// triangles (`fans`: `n + 1` offsets, then three corners per fan triangle), the
+/// displaced normal `m / |m|` (the PN normal where `m` vanishes) blended with the PN
+/// normal by `α = min(h / h_normal, 1)` and normalised (the PN normal where the blend
+/// vanishes), `w = 0`. `surface` holds two words per vertex: position with the height
+/// in `w`, then the PN normal.
+///
+/// Processes `params.n_vertices` vertices, at most what `surface`, `fans` and `out`
+/// hold; a corner beyond the surface counts as the origin, where the kernel would read
+/// out of bounds (WGSL clamps; nothing here builds such a fan).
+pub fn shade(params: &ShadeParams, surface: &[GpuVec4], fans: &[u32], out: &mut [GpuVec4]) {
+    let n = (params.n_vertices as usize).min(surface.len() / 2).min(out.len()).min(fans.len().saturating_sub(1));
+    let corners = params.n_vertices as usize + 1;
+    let position = |v: u32| surface.get(2 * v as usize).map_or([0.0; 3], |p| [p[0], p[1], p[2]]);
+    let sub = |a: [f32; 3], b: [f32; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let cross =
+        |a: [f32; 3], b: [f32; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+    let unit = |v: [f32; 3], fallback: [f32; 3]| {
+        let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        if len > 1e-20 { [v[0] / len, v[1] / len, v[2] / len] } else { fallback }
+    };
+    for i in 0..n {
+        let h = surface[2 * i][3];
+        let pn = [surface[2 * i + 1][0], surface[2 * i + 1][1], surface[2 * i + 1][2]];
+        let mut m = [0.0f32; 3];
+        for k in fans[i] as usize..fans[i + 1] as usize {
+            let at = |c: usize| fans.get(corners + 3 * k + c).map_or([0.0; 3], |&v| position(v));
+            let (a, b, c) = (at(0), at(1), at(2));
+            let t = cross(sub(b, a), sub(c, a));
+            m = [m[0] + t[0], m[1] + t[1], m[2] + t[2]];
+        }
+        let deform = unit(m, pn);
+        let alpha = (h / params.h_normal_m).min(1.0);
+        let blend = [0, 1, 2].map(|a| alpha * deform[a] + (1.0 - alpha) * pn[a]);
+        let nrm = unit(blend, pn);
+        out[i] = [nrm[0], nrm[1], nrm[2], 0.0];
     }
 }

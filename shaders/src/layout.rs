@@ -20,6 +20,21 @@ pub struct DisplaceParams {
     pub _pad2: u32,
 }
 
+/// Uniform parameters of `shade.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct ShadeParams {
+    /// Number of detail vertices to process.
+    pub n_vertices: u32,
+    /// Height at which the displaced mesh's normal takes over entirely (m);
+    /// `nuno_wrinkle::WrinkleParams::h_normal_m`.
+    pub h_normal_m: f32,
+    /// Uniform-buffer structs are rounded up to a 16-byte multiple.
+    pub _pad0: u32,
+    /// See `_pad0`.
+    pub _pad1: u32,
+}
+
 /// Per detail vertex in `pn_eval.wgsl`: (owning patch, grid point); `u32::MAX` as the
 /// patch marks an isolated coarse vertex.
 pub type GpuOwner = [u32; 2];

@@ -32,8 +32,11 @@ pub const DISPLACE: Kernel =
 pub const PN_EVAL: Kernel =
     Kernel { name: "pn_eval", source: include_str!("../wgsl/pn_eval.wgsl"), entry_point: "main" };
 
+/// M13: shading normals, the displaced mesh's normal blended with the PN normal.
+pub const SHADE: Kernel = Kernel { name: "shade", source: include_str!("../wgsl/shade.wgsl"), entry_point: "main" };
+
 /// Every kernel of the crate.
-pub const ALL: &[Kernel] = &[DISPLACE, PN_EVAL];
+pub const ALL: &[Kernel] = &[DISPLACE, PN_EVAL, SHADE];
 
 /// The workgroup size every 1-D kernel here declares.
 pub const WORKGROUP_SIZE: u32 = 64;

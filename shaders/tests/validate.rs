@@ -72,6 +72,45 @@ fn layouts_match_rust_twins() {
     use nuno_shaders::layout::DisplaceParams;
     let (m, _) = parse(nuno_shaders::DISPLACE.source, "displace");
     check_layout!(m, DisplaceParams, [n_vertices, _pad0, _pad1, _pad2]);
+    use nuno_shaders::layout::ShadeParams;
+    let (m, _) = parse(nuno_shaders::SHADE.source, "shade");
+    check_layout!(m, ShadeParams, [n_vertices, h_normal_m, _pad0, _pad1]);
+}
+
+#[test]
+fn cpu_shade_blends_the_tilted_fan_normal_with_the_pn_normal() {
+    use nuno_shaders::layout::ShadeParams;
+    // Vertex 0 at the apex of a fan of two triangles tilted about x; its PN normal is +z.
+    // Vertices 1-3 are left flat (no fans).
+    let tilt = 0.3f32;
+    let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, tilt.cos(), tilt.sin()], [-1.0, 0.0, 0.0]];
+    let heights = [0.0, 0.0, 0.0, 0.0];
+    let mut surface = Vec::new();
+    let run = |h0: f32, surface: &mut Vec<[f32; 4]>| {
+        surface.clear();
+        for (k, q) in p.iter().enumerate() {
+            let h = if k == 0 { h0 } else { heights[k] };
+            surface.push([q[0], q[1], q[2], h]);
+            surface.push([0.0, 0.0, 1.0, 0.0]);
+        }
+        // Offsets for 4 vertices (vertex 0 has two triangles), then the corners.
+        let fans = [0u32, 2, 2, 2, 2, 0, 1, 2, 0, 2, 3];
+        let mut out = vec![[9.0f32; 4]; 4];
+        let params = ShadeParams { n_vertices: 4, h_normal_m: 0.002, ..Default::default() };
+        nuno_shaders::cpu::shade(&params, surface, &fans, &mut out);
+        out
+    };
+    // Both triangles are the plane through x and (0, cos, sin): normal (0, −sin, cos).
+    let full = run(0.01, &mut surface);
+    assert!((full[0][1] + tilt.sin()).abs() < 1e-6 && (full[0][2] - tilt.cos()).abs() < 1e-6, "{:?}", full[0]);
+    let none = run(0.0, &mut surface);
+    assert_eq!(none[0], [0.0, 0.0, 1.0, 0.0], "h = 0: the PN normal");
+    let half = run(0.001, &mut surface);
+    let expect = [0.0, -0.5 * tilt.sin(), 0.5 * tilt.cos() + 0.5];
+    let len = (expect[1] * expect[1] + expect[2] * expect[2]).sqrt();
+    assert!((half[0][1] - expect[1] / len).abs() < 1e-6 && (half[0][2] - expect[2] / len).abs() < 1e-6);
+    // No fan: the displaced normal falls back to the PN normal.
+    assert_eq!(full[1], [0.0, 0.0, 1.0, 0.0]);
 }
 
 #[test]

@@ -15,7 +15,9 @@ mod context;
 mod dispatch;
 mod displace;
 mod pn_eval;
+mod shade;
 
 pub use context::{GpuContext, GpuError, require_gpu};
 pub use displace::DisplaceKernel;
 pub use pn_eval::{PnEvalInputs, PnEvalKernel};
+pub use shade::{ShadeInputs, ShadeKernel};

@@ -89,3 +89,91 @@ fn pn_eval_matches_cpu_twin_on_a_real_cage() {
     bad.owner[0] = [u32::MAX - 1, 0];
     assert!(kernel.run(&ctx, &bad).is_err(), "an owner outside the patches is an error");
 }
+
+/// The skirt's cage squeezed to 85% of its girth, wrinkled for a few frames under a
+/// uniform squeeze and shaded by `nuno-wrinkle`, and the shading kernel's inputs for
+/// the same state.
+fn skirt_wrinkled() -> (Vec<nuno_mesh::Vec3>, nuno_gpu::ShadeInputs, f32) {
+    use nuno_mesh::cage::{CageParams, build_cage};
+    use nuno_mesh::obj::{ObjReadOptions, read_obj};
+    use nuno_refine::{PnSurface, Tessellation};
+    use nuno_wrinkle::{WrinkleParams, Wrinkles};
+    let (mut g, _) = read_obj(&nuno_testkit::testdata("garments/long_skirt.obj"), ObjReadOptions::default())
+        .expect("embedded skirt");
+    g.orient_consistently().expect("orientable");
+    let cage = build_cage(&g, &CageParams { target_vertices: 322, ..CageParams::for_area(1.0) }).expect("cage").mesh;
+    let tess = Tessellation::new(&cage, Default::default()).expect("tess");
+    let pn_of = |x: &[nuno_mesh::Vec3]| {
+        let mut normals = Vec::new();
+        tess.coarse_normals(x, &mut normals);
+        let mut pn = PnSurface::default();
+        tess.evaluate(x, &normals, &mut pn).expect("pn");
+        pn
+    };
+    let rest = pn_of(&cage.positions);
+    let c = cage.positions.iter().sum::<nuno_mesh::Vec3>() / cage.positions.len() as f32;
+    let squeezed: Vec<_> = cage
+        .positions
+        .iter()
+        .map(|p| nuno_mesh::Vec3::new(c.x + 0.85 * (p.x - c.x), p.y, c.z + 0.85 * (p.z - c.z)))
+        .collect();
+    let pn = pn_of(&squeezed);
+    let mut wrinkles = Wrinkles::new(&tess, &rest).expect("wrinkles");
+    // Squeezed the same way in every direction (N/m).
+    let stress = vec![[0.5, 0.5, 0.5, 0.0, 0.0, 0.0]; tess.n_coarse()];
+    let wp = WrinkleParams::default();
+    for _ in 0..20 {
+        wrinkles.step(&tess, &pn, &stress, &[], 1.0 / 60.0, &wp).expect("step");
+    }
+    wrinkles.shade(&tess, &pn, &wp);
+    let mut inputs = nuno_gpu::ShadeInputs::new(&tess);
+    let xyz = |v: &[nuno_mesh::Vec3]| v.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>();
+    inputs.update(&xyz(wrinkles.positions()), wrinkles.heights(), &xyz(&pn.normals)).expect("sizes agree");
+    let (raised, full) = wrinkles
+        .heights()
+        .iter()
+        .fold((0, 0), |(r, f), &h| (r + usize::from(h > 0.0), f + usize::from(h >= wp.h_normal_m)));
+    eprintln!("shade scene: {} detail vertices, {raised} raised, {full} at or over h_normal", tess.n_detail());
+    assert!(raised * 4 > tess.n_detail() && full > 0, "the squeeze raises the surface: {raised} raised, {full} full");
+    (wrinkles.normals().to_vec(), inputs, wp.h_normal_m)
+}
+
+fn twin_shade(inputs: &nuno_gpu::ShadeInputs, h_normal_m: f32) -> Vec<[f32; 4]> {
+    let n = inputs.n_vertices();
+    let params = nuno_shaders::layout::ShadeParams { n_vertices: n as u32, h_normal_m, ..Default::default() };
+    let mut out = vec![[0.0f32; 4]; n];
+    nuno_shaders::cpu::shade(&params, &inputs.surface, &inputs.fans, &mut out);
+    out
+}
+
+#[test]
+fn shade_twin_matches_wrinkle() {
+    // CPU only: the twin sums each vertex's triangles in the order nuno-wrinkle
+    // scatters them, so the two agree to rounding.
+    let (normals, inputs, h_normal) = skirt_wrinkled();
+    let cpu = twin_shade(&inputs, h_normal);
+    let diff = cpu
+        .iter()
+        .zip(&normals)
+        .map(|(c, n)| (c[0] - n.x).abs().max((c[1] - n.y).abs()).max((c[2] - n.z).abs()))
+        .fold(0.0f32, f32::max);
+    eprintln!("shade twin vs nuno-wrinkle: largest difference {diff:e}");
+    assert!(diff < 1e-6, "twin vs nuno-wrinkle: {diff}");
+    let mut short = inputs.clone();
+    assert!(short.update(&[], &[], &[]).is_err(), "mismatched inputs are an error");
+}
+
+#[test]
+fn shade_matches_cpu_twin_on_a_real_cage() {
+    let Some(ctx) = require_gpu("shade_matches_cpu_twin_on_a_real_cage") else { return };
+    let (_, inputs, h_normal) = skirt_wrinkled();
+    let cpu = twin_shade(&inputs, h_normal);
+    let kernel = nuno_gpu::ShadeKernel::new(&ctx).expect("pipeline builds");
+    let gpu = kernel.run(&ctx, &inputs, h_normal).expect("dispatch");
+    assert_eq!(gpu.len(), cpu.len());
+    let diff =
+        gpu.iter().zip(&cpu).flat_map(|(g, c)| g.iter().zip(c).map(|(a, b)| (a - b).abs())).fold(0.0f32, f32::max);
+    eprintln!("shade GPU vs CPU twin: largest difference {diff:e}");
+    assert!(diff <= 1e-5, "GPU and CPU differ by {diff}");
+    assert!(kernel.run(&ctx, &inputs, 0.0).is_err(), "a zero blend height is refused");
+}
