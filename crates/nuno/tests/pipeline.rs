@@ -252,8 +252,8 @@ fn garments_ride_real_motion() {
     // issue's 2 mm and 10% where every run meets them; one run is one trajectory, and a
     // change that only picks another must not fail here. Agreement (an aggregate of
     // 30,000–90,000 queries): today's less a margin; the 99.9% where met.
-    // The blouse's strain bound is set by one frame of one run (81%, a single spring
-    // for a frame: a hem particle pinched between the hand and the hip,
+    // The blouse's strain bound is set by one frame of two runs (81% and 77%, a
+    // single spring for a frame: a hem particle pinched between the hand and the hip,
     // docs/pipeline.md); its other runs peak at 25–39%.
     let cases: &[(&str, &str, f64, f32, f32, f64)] = &[
         ("mocap/cmu-mb/02_01.bvh", "skirt_pencil_on_female.obj", 2.0, 2.0, 0.10, 99.9),
