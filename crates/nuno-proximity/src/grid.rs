@@ -6,9 +6,11 @@
 //! a local minimum of the vertex distance. Near the body those are the global one,
 //! but a particle a few centimetres out (a skirt panel between the legs, a hem beside
 //! a swinging thigh) has minima on several body parts, and the walk keeps whichever it
-//! was in. Measured on the pipeline's six acceptance runs (`tests/pipeline.rs`): of the
-//! cached closest points more than 5 mm from the exact one (ties aside), 75–95% had a
-//! nearer body vertex more than five graph steps away.
+//! was in. Measured on the pipeline's six acceptance runs (`tests/pipeline.rs`, before
+//! the grid): of the cached closest points more than 5 mm from the exact one (ties
+//! aside), 48–96% lay on a triangle of the body's nearest vertex, which the cache did
+//! not hold, and in 25–71% that vertex was more than five graph steps from the
+//! cache's.
 //!
 //! Why hashed: the table has a fixed number of buckets chosen from the vertex count,
 //! so a rebuild allocates nothing however the body's bounding box moves, and two cells
