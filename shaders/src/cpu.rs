@@ -2,24 +2,17 @@
 
 use crate::layout::{DisplaceParams, GpuOwner, GpuVec4, PN_BASIS_WORDS, PN_CONTROL_PER_PATCH, ShadeParams};
 
-/// Twin of `displace.wgsl`: `out[i] = smooth[i] + heights[i] * directions[i]`, `w = 1`.
+/// Twin of `displace.wgsl`: per vertex `i`, with the smooth surface interleaved
+/// (`smooth[2i]` the position, `smooth[2i + 1]` the direction `n`),
+/// `out[2i] = (p + h·n, h)` and `out[2i + 1] = (n, 0)`.
 ///
 /// Processes `min(params.n_vertices, len)` vertices, like the kernel's bounds check.
-pub fn displace(
-    params: &DisplaceParams,
-    smooth_positions: &[GpuVec4],
-    directions: &[GpuVec4],
-    heights: &[f32],
-    out_positions: &mut [GpuVec4],
-) {
-    let n = (params.n_vertices as usize)
-        .min(smooth_positions.len())
-        .min(directions.len())
-        .min(heights.len())
-        .min(out_positions.len());
+pub fn displace(params: &DisplaceParams, smooth: &[GpuVec4], heights: &[f32], out: &mut [GpuVec4]) {
+    let n = (params.n_vertices as usize).min(smooth.len() / 2).min(heights.len()).min(out.len() / 2);
     for i in 0..n {
-        let (p, d, h) = (smooth_positions[i], directions[i], heights[i]);
-        out_positions[i] = [p[0] + h * d[0], p[1] + h * d[1], p[2] + h * d[2], 1.0];
+        let (p, d, h) = (smooth[2 * i], smooth[2 * i + 1], heights[i]);
+        out[2 * i] = [p[0] + h * d[0], p[1] + h * d[1], p[2] + h * d[2], h];
+        out[2 * i + 1] = [d[0], d[1], d[2], 0.0];
     }
 }
 

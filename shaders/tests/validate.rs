@@ -117,12 +117,14 @@ fn cpu_shade_blends_the_tilted_fan_normal_with_the_pn_normal() {
 fn cpu_displace_moves_along_direction() {
     use nuno_shaders::layout::DisplaceParams;
     let params = DisplaceParams { n_vertices: 2, ..Default::default() };
-    let smooth = [[0.0, 0.0, 0.0, 0.0], [1.0, 2.0, 3.0, 0.0], [9.0; 4]];
-    let dirs = [[0.0, 1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [1.0; 4]];
+    // Interleaved: position, direction; a third vertex past n_vertices.
+    let smooth =
+        [[0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 2.0, 3.0, 0.0], [1.0, 0.0, 0.0, 0.0], [9.0; 4], [1.0; 4]];
     let h = [0.5, -1.0, 7.0];
-    let mut out = [[0.0; 4]; 3];
-    nuno_shaders::cpu::displace(&params, &smooth, &dirs, &h, &mut out);
-    assert_eq!(out[0], [0.0, 0.5, 0.0, 1.0]);
-    assert_eq!(out[1], [0.0, 2.0, 3.0, 1.0]);
-    assert_eq!(out[2], [0.0; 4], "vertices past n_vertices are left alone");
+    let mut out = [[0.0; 4]; 6];
+    nuno_shaders::cpu::displace(&params, &smooth, &h, &mut out);
+    assert_eq!(out[0], [0.0, 0.5, 0.0, 0.5], "position with its height in w");
+    assert_eq!(out[1], [0.0, 1.0, 0.0, 0.0], "then the direction");
+    assert_eq!(out[2], [0.0, 2.0, 3.0, -1.0]);
+    assert_eq!(out[4], [0.0; 4], "vertices past n_vertices are left alone");
 }

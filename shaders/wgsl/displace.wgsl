@@ -1,5 +1,7 @@
 // Eq. 2 of the paper: P_i = P_smoothed,i + h_i * n_i, one detail vertex per invocation.
 // CPU twin: nuno_shaders::cpu::displace. Layout twin: nuno_shaders::layout::DisplaceParams.
+// Reads the smooth surface as pn_eval.wgsl writes it and writes it as shade.wgsl reads
+// it, so the three kernels chain on the device.
 
 struct DisplaceParams {
     n_vertices: u32,
@@ -10,12 +12,12 @@ struct DisplaceParams {
 }
 
 @group(0) @binding(0) var<uniform> params: DisplaceParams;
-// xyz = position on the smooth (PN) surface, w unused.
-@group(0) @binding(1) var<storage, read> smooth_positions: array<vec4<f32>>;
-// xyz = unit control direction n_i, w unused.
-@group(0) @binding(2) var<storage, read> directions: array<vec4<f32>>;
-@group(0) @binding(3) var<storage, read> heights: array<f32>;
-@group(0) @binding(4) var<storage, read_write> out_positions: array<vec4<f32>>;
+// Two per detail vertex: position on the smooth (PN) surface (w unused), then the unit
+// control direction n_i (w unused).
+@group(0) @binding(1) var<storage, read> smooth_surface: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> heights: array<f32>;
+// Two per detail vertex: the displaced position with its height in w, then n_i (w = 0).
+@group(0) @binding(3) var<storage, read_write> out_surface: array<vec4<f32>>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -23,6 +25,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= params.n_vertices) {
         return;
     }
-    let p = smooth_positions[i].xyz + heights[i] * directions[i].xyz;
-    out_positions[i] = vec4<f32>(p, 1.0);
+    let n = smooth_surface[2u * i + 1u].xyz;
+    let h = heights[i];
+    out_surface[2u * i] = vec4<f32>(smooth_surface[2u * i].xyz + h * n, h);
+    out_surface[2u * i + 1u] = vec4<f32>(n, 0.0);
 }

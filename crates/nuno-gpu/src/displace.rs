@@ -4,6 +4,10 @@ use crate::{GpuContext, GpuError, dispatch};
 
 /// Eq. 2 on the GPU: `P = P_smooth + h·n` per detail vertex (`displace.wgsl`); CPU
 /// twin: [`nuno_shaders::cpu::displace`].
+///
+/// The smooth surface comes interleaved as `pn_eval.wgsl` writes it (position, then
+/// direction, per vertex), and the result is interleaved as `shade.wgsl` reads it (the
+/// displaced position with its height in `w`, then the direction).
 #[derive(Debug)]
 pub struct DisplaceKernel {
     pipeline: wgpu::ComputePipeline,
@@ -17,20 +21,13 @@ impl DisplaceKernel {
 
     /// Runs the kernel once over the inputs and reads the result back.
     ///
-    /// A convenience for tests and tools; the per-frame pipeline keeps its buffers.
-    pub fn run(
-        &self,
-        ctx: &GpuContext,
-        smooth_positions: &[GpuVec4],
-        directions: &[GpuVec4],
-        heights: &[f32],
-    ) -> Result<Vec<GpuVec4>, GpuError> {
-        let n = smooth_positions.len();
-        if directions.len() != n || heights.len() != n {
+    /// A convenience for tests and tools; [`crate::GpuSurface`] chains it on the device.
+    pub fn run(&self, ctx: &GpuContext, smooth: &[GpuVec4], heights: &[f32]) -> Result<Vec<GpuVec4>, GpuError> {
+        let n = heights.len();
+        if smooth.len() != 2 * n {
             return Err(GpuError::Mismatch(format!(
-                "{n} positions, {} directions, {} heights",
-                directions.len(),
-                heights.len()
+                "displace: {} smooth-surface words for {n} heights (two per vertex)",
+                smooth.len()
             )));
         }
         if n == 0 {
@@ -42,8 +39,8 @@ impl DisplaceKernel {
             &self.pipeline,
             "displace dispatch",
             Some(bytemuck::bytes_of(&params)),
-            &[bytemuck::cast_slice(smooth_positions), bytemuck::cast_slice(directions), bytemuck::cast_slice(heights)],
-            &[std::mem::size_of_val(smooth_positions) as u64],
+            &[bytemuck::cast_slice(smooth), bytemuck::cast_slice(heights)],
+            &[std::mem::size_of_val(smooth) as u64],
             n as u32,
         )?;
         Ok(bytemuck::pod_collect_to_vec(&out[0]))

@@ -16,8 +16,10 @@ mod dispatch;
 mod displace;
 mod pn_eval;
 mod shade;
+mod surface;
 
 pub use context::{GpuContext, GpuError, require_gpu};
 pub use displace::DisplaceKernel;
 pub use pn_eval::{PnEvalInputs, PnEvalKernel};
 pub use shade::{ShadeInputs, ShadeKernel};
+pub use surface::GpuSurface;

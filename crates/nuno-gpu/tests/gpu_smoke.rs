@@ -10,28 +10,26 @@ fn displace_matches_cpu_twin() {
     let Some(ctx) = require_gpu("displace_matches_cpu_twin") else { return };
     // Not a multiple of the workgroup size, so the bounds check is exercised.
     let n = 1000usize;
-    let smooth: Vec<[f32; 4]> = (0..n).map(|i| [i as f32 * 0.01, (i as f32).sin(), 0.5, 0.0]).collect();
-    let dirs: Vec<[f32; 4]> = (0..n)
-        .map(|i| {
+    let smooth: Vec<[f32; 4]> = (0..n)
+        .flat_map(|i| {
             let a = i as f32 * 0.1;
-            [a.cos(), a.sin(), 0.0, 0.0]
+            [[i as f32 * 0.01, (i as f32).sin(), 0.5, 1.0], [a.cos(), a.sin(), 0.0, 0.0]]
         })
         .collect();
     let heights: Vec<f32> = (0..n).map(|i| (i % 7) as f32 * 1e-3).collect();
     let kernel = DisplaceKernel::new(&ctx).expect("pipeline builds");
-    let gpu = kernel.run(&ctx, &smooth, &dirs, &heights).expect("dispatch");
-    let mut cpu = vec![[0.0f32; 4]; n];
+    let gpu = kernel.run(&ctx, &smooth, &heights).expect("dispatch");
+    let mut cpu = vec![[0.0f32; 4]; 2 * n];
     nuno_shaders::cpu::displace(
         &DisplaceParams { n_vertices: n as u32, ..Default::default() },
         &smooth,
-        &dirs,
         &heights,
         &mut cpu,
     );
     let max_diff =
         gpu.iter().zip(&cpu).flat_map(|(g, c)| g.iter().zip(c).map(|(a, b)| (a - b).abs())).fold(0.0f32, f32::max);
     assert!(max_diff <= 1e-6, "GPU and CPU differ by {max_diff}");
-    assert!(kernel.run(&ctx, &smooth, &dirs[..10], &heights).is_err(), "mismatched inputs are an error");
+    assert!(kernel.run(&ctx, &smooth[..10], &heights).is_err(), "mismatched inputs are an error");
 }
 
 /// The embedded long skirt on the paper's dress-sized cage (322 vertices), its PN
@@ -91,9 +89,17 @@ fn pn_eval_matches_cpu_twin_on_a_real_cage() {
 }
 
 /// The skirt's cage squeezed to 85% of its girth, wrinkled for a few frames under a
-/// uniform squeeze and shaded by `nuno-wrinkle`, and the shading kernel's inputs for
-/// the same state.
-fn skirt_wrinkled() -> (Vec<nuno_mesh::Vec3>, nuno_gpu::ShadeInputs, f32) {
+/// uniform squeeze and shaded by `nuno-wrinkle`.
+struct Wrinkled {
+    tess: nuno_refine::Tessellation,
+    pn: nuno_refine::PnSurface,
+    wrinkles: nuno_wrinkle::Wrinkles,
+    /// The shading kernel's inputs for the same state.
+    inputs: nuno_gpu::ShadeInputs,
+    h_normal: f32,
+}
+
+fn skirt_wrinkled() -> Wrinkled {
     use nuno_mesh::cage::{CageParams, build_cage};
     use nuno_mesh::obj::{ObjReadOptions, read_obj};
     use nuno_refine::{PnSurface, Tessellation};
@@ -135,7 +141,7 @@ fn skirt_wrinkled() -> (Vec<nuno_mesh::Vec3>, nuno_gpu::ShadeInputs, f32) {
         .fold((0, 0), |(r, f), &h| (r + usize::from(h > 0.0), f + usize::from(h >= wp.h_normal_m)));
     eprintln!("shade scene: {} detail vertices, {raised} raised, {full} at or over h_normal", tess.n_detail());
     assert!(raised * 4 > tess.n_detail() && full > 0, "the squeeze raises the surface: {raised} raised, {full} full");
-    (wrinkles.normals().to_vec(), inputs, wp.h_normal_m)
+    Wrinkled { tess, pn, wrinkles, inputs, h_normal: wp.h_normal_m }
 }
 
 fn twin_shade(inputs: &nuno_gpu::ShadeInputs, h_normal_m: f32) -> Vec<[f32; 4]> {
@@ -150,11 +156,12 @@ fn twin_shade(inputs: &nuno_gpu::ShadeInputs, h_normal_m: f32) -> Vec<[f32; 4]> 
 fn shade_twin_matches_wrinkle() {
     // CPU only: the twin sums each vertex's triangles in the order nuno-wrinkle
     // scatters them, so the two agree to rounding.
-    let (normals, inputs, h_normal) = skirt_wrinkled();
+    let Wrinkled { wrinkles, inputs, h_normal, .. } = skirt_wrinkled();
+    let normals = wrinkles.normals();
     let cpu = twin_shade(&inputs, h_normal);
     let diff = cpu
         .iter()
-        .zip(&normals)
+        .zip(normals)
         .map(|(c, n)| (c[0] - n.x).abs().max((c[1] - n.y).abs()).max((c[2] - n.z).abs()))
         .fold(0.0f32, f32::max);
     eprintln!("shade twin vs nuno-wrinkle: largest difference {diff:e}");
@@ -166,7 +173,7 @@ fn shade_twin_matches_wrinkle() {
 #[test]
 fn shade_matches_cpu_twin_on_a_real_cage() {
     let Some(ctx) = require_gpu("shade_matches_cpu_twin_on_a_real_cage") else { return };
-    let (_, inputs, h_normal) = skirt_wrinkled();
+    let Wrinkled { inputs, h_normal, .. } = skirt_wrinkled();
     let cpu = twin_shade(&inputs, h_normal);
     let kernel = nuno_gpu::ShadeKernel::new(&ctx).expect("pipeline builds");
     let gpu = kernel.run(&ctx, &inputs, h_normal).expect("dispatch");
@@ -176,4 +183,42 @@ fn shade_matches_cpu_twin_on_a_real_cage() {
     eprintln!("shade GPU vs CPU twin: largest difference {diff:e}");
     assert!(diff <= 1e-5, "GPU and CPU differ by {diff}");
     assert!(kernel.run(&ctx, &inputs, 0.0).is_err(), "a zero blend height is refused");
+}
+
+#[test]
+fn the_chained_surface_matches_the_cpu_surface_stage() {
+    let Some(ctx) = require_gpu("the_chained_surface_matches_the_cpu_surface_stage") else { return };
+    let Wrinkled { tess, pn, wrinkles, h_normal, .. } = skirt_wrinkled();
+    let mut gpu = nuno_gpu::GpuSurface::new(&ctx, &tess, h_normal).expect("kernels and buffers");
+    let (mut surface, mut normals) = (Vec::new(), Vec::new());
+    // Two frames through the same buffers: the second with other heights.
+    for (frame, scale) in [(0, 1.0f32), (1, 0.5)] {
+        let heights: Vec<f32> = wrinkles.heights().iter().map(|h| scale * h).collect();
+        gpu.run(&ctx, &pn, &heights, &mut surface, &mut normals).expect("frame");
+        assert_eq!((surface.len(), normals.len()), (2 * tess.n_detail(), tess.n_detail()));
+        // Against the CPU stages on the same heights: eq. 2 from nuno-refine's PN
+        // surface, and the shading twin on that displaced surface (which at frame 0,
+        // nuno-wrinkle's own heights, is nuno-wrinkle's normals to the bit,
+        // `shade_twin_matches_wrinkle`).
+        let mut dp = 0.0f32;
+        for d in 0..tess.n_detail() {
+            let p = pn.positions[d] + heights[d] * pn.normals[d];
+            let g = surface[2 * d];
+            dp = dp.max((g[0] - p.x).abs().max((g[1] - p.y).abs()).max((g[2] - p.z).abs()));
+            assert_eq!(g[3], heights[d], "frame {frame}: the height rides in w");
+        }
+        let mut inputs = nuno_gpu::ShadeInputs::new(&tess);
+        let xyz = |v: &[nuno_mesh::Vec3]| v.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>();
+        let displaced: Vec<_> = (0..tess.n_detail()).map(|d| pn.positions[d] + heights[d] * pn.normals[d]).collect();
+        inputs.update(&xyz(&displaced), &heights, &xyz(&pn.normals)).expect("sizes");
+        let cpu = twin_shade(&inputs, h_normal);
+        let dn = normals
+            .iter()
+            .zip(&cpu)
+            .flat_map(|(g, c)| g.iter().zip(c).map(|(a, b)| (a - b).abs()))
+            .fold(0.0f32, f32::max);
+        eprintln!("chained surface, frame {frame}: positions within {dp:.1e} m, normals within {dn:.1e}");
+        assert!(dp < 1e-5 && dn < 1e-4, "frame {frame}: GPU vs CPU {dp} m, normals {dn}");
+    }
+    assert!(gpu.run(&ctx, &pn, &[0.0; 3], &mut surface, &mut normals).is_err(), "too few heights");
 }
