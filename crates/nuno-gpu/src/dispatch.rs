@@ -93,19 +93,21 @@ pub(crate) fn run(
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(GpuError::Validation { stage, message: e.to_string() });
     }
-    let mut result = Vec::with_capacity(backs.len());
-    for b in &backs {
-        let slice = b.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        dev.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Readback(e.to_string()))?;
-        rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
-        let view = slice.get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?;
-        result.push(view.to_vec());
-        drop(view);
-        b.unmap();
-    }
-    Ok(result)
+    backs.iter().map(|b| read_back(ctx, b)).collect()
+}
+
+/// Maps `buffer` (`MAP_READ`, its copy submitted), waits for it, and returns its bytes.
+pub(crate) fn read_back(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
+    let slice = buffer.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    ctx.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Readback(e.to_string()))?;
+    rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
+    let view = slice.get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?;
+    let bytes = view.to_vec();
+    drop(view);
+    buffer.unmap();
+    Ok(bytes)
 }

@@ -171,18 +171,9 @@ impl GpuSurface {
             return Err(GpuError::Validation { stage: "surface dispatch", message: e.to_string() });
         }
         for (buffer, out) in [(&self.read_surface, surface), (&self.read_normals, normals)] {
-            let slice = buffer.slice(..);
-            let (tx, rx) = std::sync::mpsc::channel();
-            slice.map_async(wgpu::MapMode::Read, move |r| {
-                let _ = tx.send(r);
-            });
-            dev.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Readback(e.to_string()))?;
-            rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
-            let view = slice.get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?;
+            let bytes = dispatch::read_back(ctx, buffer)?;
             out.clear();
-            out.extend_from_slice(bytemuck::cast_slice(&view));
-            drop(view);
-            buffer.unmap();
+            out.extend(bytemuck::pod_collect_to_vec::<u8, GpuVec4>(&bytes));
         }
         Ok(())
     }
