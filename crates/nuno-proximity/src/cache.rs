@@ -39,16 +39,18 @@ pub struct CacheParams {
     /// minimum (between the legs, under the arm) recovers within 4 frames.
     pub refresh_period: u32,
     /// Points whose nearest vertex is farther than this (m), and that the grid does not
-    /// cover, are restarted from the landmarks on *every* refresh. Default 0.02. A point far from its cached vertex
-    /// is where a walk is most likely stuck on the wrong limb (a skirt particle that a
-    /// stride pushed into the other leg, measured), and a wrong large distance would
-    /// also exempt it from collision checks.
+    /// cover, are restarted from the landmarks on *every* refresh. Default 0.02. A
+    /// point far from its cached vertex is where a walk is most likely stuck on the
+    /// wrong limb (a skirt particle that a stride pushed into the other leg,
+    /// measured), and a wrong large distance would also exempt it from collision
+    /// checks.
     pub verify_beyond_m: f32,
     /// Points whose nearest vertex is nearer than this (m) get the exact nearest vertex
     /// of the surface on every refresh, from a grid of its vertices rebuilt for it
     /// ([`VertexGrid`]). Default 0.06: the cache's agreement with the exact closest
     /// point is judged within 5 cm of the body, and a vertex is at most a body edge
-    /// (~1 cm) farther than the surface.
+    /// (~1 cm) farther than the surface. 0 (or anything not above it) turns the grid
+    /// off, leaving the landmark restarts alone.
     pub exact_within_m: f32,
 }
 
