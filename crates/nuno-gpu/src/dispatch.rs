@@ -93,11 +93,16 @@ pub(crate) fn run(
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(GpuError::Validation { stage, message: e.to_string() });
     }
-    backs.iter().map(|b| read_back(ctx, b)).collect()
+    backs.iter().map(|b| read_back(ctx, b, <[u8]>::to_vec)).collect()
 }
 
-/// Maps `buffer` (`MAP_READ`, its copy submitted), waits for it, and returns its bytes.
-pub(crate) fn read_back(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
+/// Maps `buffer` (`MAP_READ`, its copy submitted), waits for it, and hands its bytes
+/// to `take` while mapped.
+pub(crate) fn read_back<T>(
+    ctx: &GpuContext,
+    buffer: &wgpu::Buffer,
+    take: impl FnOnce(&[u8]) -> T,
+) -> Result<T, GpuError> {
     let slice = buffer.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -106,8 +111,8 @@ pub(crate) fn read_back(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u
     ctx.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Readback(e.to_string()))?;
     rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
     let view = slice.get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?;
-    let bytes = view.to_vec();
+    let taken = take(&view);
     drop(view);
     buffer.unmap();
-    Ok(bytes)
+    Ok(taken)
 }

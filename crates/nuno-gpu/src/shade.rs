@@ -1,4 +1,4 @@
-use nuno_refine::Tessellation;
+use nuno_refine::{Tessellation, Vec3};
 use nuno_shaders::layout::{GpuVec4, ShadeParams};
 
 use crate::{GpuContext, GpuError, dispatch};
@@ -20,27 +20,7 @@ impl ShadeInputs {
     /// The fan list of `tess`'s fixed index buffer; [`ShadeInputs::update`] fills the
     /// surface.
     pub fn new(tess: &Tessellation) -> ShadeInputs {
-        let n = tess.n_detail();
-        let mut count = vec![0u32; n + 1];
-        for tri in tess.indices() {
-            for &v in tri {
-                count[v as usize + 1] += 1;
-            }
-        }
-        for v in 0..n {
-            count[v + 1] += count[v];
-        }
-        let mut fans = count.clone();
-        fans.resize(n + 1 + 3 * count[n] as usize, 0);
-        let mut next = count;
-        for tri in tess.indices() {
-            for &v in tri {
-                let k = next[v as usize] as usize;
-                next[v as usize] += 1;
-                fans[n + 1 + 3 * k..n + 1 + 3 * k + 3].copy_from_slice(tri);
-            }
-        }
-        ShadeInputs { surface: vec![[0.0; 4]; 2 * n], fans }
+        ShadeInputs { surface: vec![[0.0; 4]; 2 * tess.n_detail()], fans: fan_list(tess) }
     }
 
     /// Number of detail vertices.
@@ -50,7 +30,7 @@ impl ShadeInputs {
 
     /// This frame's surface: displaced `positions`, their `heights` and the PN
     /// `normals`, one per detail vertex each (allocation-free after the first).
-    pub fn update(&mut self, positions: &[[f32; 3]], heights: &[f32], normals: &[[f32; 3]]) -> Result<(), GpuError> {
+    pub fn update(&mut self, positions: &[Vec3], heights: &[f32], normals: &[Vec3]) -> Result<(), GpuError> {
         let n = self.n_vertices();
         if positions.len() != n || heights.len() != n || normals.len() != n {
             return Err(GpuError::Mismatch(format!(
@@ -62,11 +42,38 @@ impl ShadeInputs {
         }
         self.surface.clear();
         for ((p, &h), m) in positions.iter().zip(heights).zip(normals) {
-            self.surface.push([p[0], p[1], p[2], h]);
-            self.surface.push([m[0], m[1], m[2], 0.0]);
+            self.surface.push([p.x, p.y, p.z, h]);
+            self.surface.push([m.x, m.y, m.z, 0.0]);
         }
         Ok(())
     }
+}
+
+/// `shade.wgsl`'s fan list of `tess`'s fixed index buffer: `n + 1` offsets (in
+/// triangles), then each detail vertex's incident triangles' corners, in index-buffer
+/// order.
+pub(crate) fn fan_list(tess: &Tessellation) -> Vec<u32> {
+    let n = tess.n_detail();
+    let mut count = vec![0u32; n + 1];
+    for tri in tess.indices() {
+        for &v in tri {
+            count[v as usize + 1] += 1;
+        }
+    }
+    for v in 0..n {
+        count[v + 1] += count[v];
+    }
+    let mut fans = count.clone();
+    fans.resize(n + 1 + 3 * count[n] as usize, 0);
+    let mut next = count;
+    for tri in tess.indices() {
+        for &v in tri {
+            let k = next[v as usize] as usize;
+            next[v as usize] += 1;
+            fans[n + 1 + 3 * k..n + 1 + 3 * k + 3].copy_from_slice(tri);
+        }
+    }
+    fans
 }
 
 /// M13 on the GPU: shading normals (`shade.wgsl`); CPU twin:

@@ -2,7 +2,7 @@ use nuno_refine::{PnSurface, Tessellation};
 use nuno_shaders::layout::{DisplaceParams, GpuVec4, ShadeParams};
 use wgpu::util::DeviceExt;
 
-use crate::{GpuContext, GpuError, PnEvalInputs, ShadeInputs, dispatch};
+use crate::{GpuContext, GpuError, PnEvalInputs, dispatch, shade};
 
 /// The geometric part of the surface stage on the device, frame after frame: the PN
 /// surface (M7, `pn_eval.wgsl`), eq. 2's displacement by this frame's heights
@@ -40,7 +40,7 @@ impl GpuSurface {
             return Err(GpuError::Mismatch("surface: the tessellation has no detail triangles".into()));
         }
         let pn_inputs = PnEvalInputs::new(tess, &PnSurface::default());
-        let fans = ShadeInputs::new(tess).fans;
+        let fans = shade::fan_list(tess);
         let dev = &ctx.device;
         let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
         let init = |label, contents: &[u8], usage| {
@@ -171,9 +171,16 @@ impl GpuSurface {
             return Err(GpuError::Validation { stage: "surface dispatch", message: e.to_string() });
         }
         for (buffer, out) in [(&self.read_surface, surface), (&self.read_normals, normals)] {
-            let bytes = dispatch::read_back(ctx, buffer)?;
-            out.clear();
-            out.extend(bytemuck::pod_collect_to_vec::<u8, GpuVec4>(&bytes));
+            // Copied straight out of the mapping into the caller's buffer: no allocation
+            // once it has grown.
+            dispatch::read_back(ctx, buffer, |bytes| {
+                out.clear();
+                match bytemuck::try_cast_slice(bytes) {
+                    Ok(words) => out.extend_from_slice(words),
+                    // A mapping not aligned for `f32` (wgpu promises 8 bytes): copy.
+                    Err(_) => out.extend(bytemuck::pod_collect_to_vec::<u8, GpuVec4>(bytes)),
+                }
+            })?;
         }
         Ok(())
     }

@@ -32,21 +32,33 @@ fn displace_matches_cpu_twin() {
     assert!(kernel.run(&ctx, &smooth[..10], &heights).is_err(), "mismatched inputs are an error");
 }
 
-/// The embedded long skirt on the paper's dress-sized cage (322 vertices), its PN
-/// surface by `nuno-refine`, the kernel inputs, and the CPU twin's interleaved output.
-fn skirt_pn() -> (nuno_refine::PnSurface, nuno_gpu::PnEvalInputs, Vec<[f32; 4]>) {
+/// The embedded long skirt on the paper's dress-sized cage (322 vertices) and its
+/// tessellation.
+fn skirt_cage() -> (nuno_mesh::PolyMesh, nuno_refine::Tessellation) {
     use nuno_mesh::cage::{CageParams, build_cage};
     use nuno_mesh::obj::{ObjReadOptions, read_obj};
-    use nuno_refine::{PnSurface, Tessellation, TessellationParams};
     let (mut g, _) = read_obj(&nuno_testkit::testdata("garments/long_skirt.obj"), ObjReadOptions::default())
         .expect("embedded skirt");
     g.orient_consistently().expect("orientable");
     let cage = build_cage(&g, &CageParams { target_vertices: 322, ..CageParams::for_area(1.0) }).expect("cage").mesh;
-    let tess = Tessellation::new(&cage, TessellationParams::default()).expect("tess");
+    let tess = nuno_refine::Tessellation::new(&cage, Default::default()).expect("tess");
+    (cage, tess)
+}
+
+/// `nuno-refine`'s PN surface of `tess` over coarse positions `x`.
+fn pn_of(tess: &nuno_refine::Tessellation, x: &[nuno_mesh::Vec3]) -> nuno_refine::PnSurface {
     let mut normals = Vec::new();
-    tess.coarse_normals(&cage.positions, &mut normals);
-    let mut pn = PnSurface::default();
-    tess.evaluate(&cage.positions, &normals, &mut pn).expect("pn");
+    tess.coarse_normals(x, &mut normals);
+    let mut pn = nuno_refine::PnSurface::default();
+    tess.evaluate(x, &normals, &mut pn).expect("pn");
+    pn
+}
+
+/// The skirt cage's PN surface by `nuno-refine`, the kernel inputs, and the CPU twin's
+/// interleaved output.
+fn skirt_pn() -> (nuno_refine::PnSurface, nuno_gpu::PnEvalInputs, Vec<[f32; 4]>) {
+    let (cage, tess) = skirt_cage();
+    let pn = pn_of(&tess, &cage.positions);
     let inputs = nuno_gpu::PnEvalInputs::new(&tess, &pn);
     let n = tess.n_detail();
     let mut cpu = vec![[0.0f32; 4]; 2 * n];
@@ -100,30 +112,16 @@ struct Wrinkled {
 }
 
 fn skirt_wrinkled() -> Wrinkled {
-    use nuno_mesh::cage::{CageParams, build_cage};
-    use nuno_mesh::obj::{ObjReadOptions, read_obj};
-    use nuno_refine::{PnSurface, Tessellation};
     use nuno_wrinkle::{WrinkleParams, Wrinkles};
-    let (mut g, _) = read_obj(&nuno_testkit::testdata("garments/long_skirt.obj"), ObjReadOptions::default())
-        .expect("embedded skirt");
-    g.orient_consistently().expect("orientable");
-    let cage = build_cage(&g, &CageParams { target_vertices: 322, ..CageParams::for_area(1.0) }).expect("cage").mesh;
-    let tess = Tessellation::new(&cage, Default::default()).expect("tess");
-    let pn_of = |x: &[nuno_mesh::Vec3]| {
-        let mut normals = Vec::new();
-        tess.coarse_normals(x, &mut normals);
-        let mut pn = PnSurface::default();
-        tess.evaluate(x, &normals, &mut pn).expect("pn");
-        pn
-    };
-    let rest = pn_of(&cage.positions);
+    let (cage, tess) = skirt_cage();
+    let rest = pn_of(&tess, &cage.positions);
     let c = cage.positions.iter().sum::<nuno_mesh::Vec3>() / cage.positions.len() as f32;
     let squeezed: Vec<_> = cage
         .positions
         .iter()
         .map(|p| nuno_mesh::Vec3::new(c.x + 0.85 * (p.x - c.x), p.y, c.z + 0.85 * (p.z - c.z)))
         .collect();
-    let pn = pn_of(&squeezed);
+    let pn = pn_of(&tess, &squeezed);
     let mut wrinkles = Wrinkles::new(&tess, &rest).expect("wrinkles");
     // Squeezed the same way in every direction (N/m).
     let stress = vec![[0.5, 0.5, 0.5, 0.0, 0.0, 0.0]; tess.n_coarse()];
@@ -133,8 +131,7 @@ fn skirt_wrinkled() -> Wrinkled {
     }
     wrinkles.shade(&tess, &pn, &wp);
     let mut inputs = nuno_gpu::ShadeInputs::new(&tess);
-    let xyz = |v: &[nuno_mesh::Vec3]| v.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>();
-    inputs.update(&xyz(wrinkles.positions()), wrinkles.heights(), &xyz(&pn.normals)).expect("sizes agree");
+    inputs.update(wrinkles.positions(), wrinkles.heights(), &pn.normals).expect("sizes agree");
     let (raised, full) = wrinkles
         .heights()
         .iter()
@@ -208,9 +205,8 @@ fn the_chained_surface_matches_the_cpu_surface_stage() {
             assert_eq!(g[3], heights[d], "frame {frame}: the height rides in w");
         }
         let mut inputs = nuno_gpu::ShadeInputs::new(&tess);
-        let xyz = |v: &[nuno_mesh::Vec3]| v.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>();
         let displaced: Vec<_> = (0..tess.n_detail()).map(|d| pn.positions[d] + heights[d] * pn.normals[d]).collect();
-        inputs.update(&xyz(&displaced), &heights, &xyz(&pn.normals)).expect("sizes");
+        inputs.update(&displaced, &heights, &pn.normals).expect("sizes");
         let cpu = twin_shade(&inputs, h_normal);
         let dn = normals
             .iter()
