@@ -318,10 +318,6 @@ impl NearestCache {
         let phase = self.phase as usize % period;
         self.phase = self.phase.wrapping_add(1);
         for i in 0..points.len() {
-            // Every frame for points at a suspicious distance; beyond 10 cm nothing of the
-            // body reaches a particle within a frame, so those wait their turn.
-            let suspicious = self.last_distance[i] > self.params.verify_beyond_m && self.last_distance[i] < 0.10;
-            let scheduled = i % period == phase || suspicious;
             let p = points[i];
             let current = (self.nearest[i], (view.position(self.nearest[i]) - p).norm_squared());
             if self.last_distance[i] < exact_within && !self.inside[i] {
@@ -337,6 +333,10 @@ impl NearestCache {
                 }
                 continue;
             }
+            // Every frame for points at a suspicious distance; beyond 10 cm nothing of the
+            // body reaches a particle within a frame, so those wait their turn.
+            let suspicious = self.last_distance[i] > self.params.verify_beyond_m && self.last_distance[i] < 0.10;
+            let scheduled = i % period == phase || suspicious;
             // A neighbour's vertex nearer to the point than its own proves the point's
             // walk stuck: walk on from there (every frame, it costs a distance each).
             let nearer = self.nearer_neighbor_vertex(view, i, p, current.1);
