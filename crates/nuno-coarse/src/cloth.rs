@@ -18,6 +18,25 @@ pub trait StepHook {
     fn after_substep(&mut self, t_s: f64, state: &mut State, contacts: &mut Vec<Contact>) {
         let _ = (t_s, state, contacts);
     }
+
+    /// Called after the strain limiter that follows collision has moved the particles
+    /// in `moved` (indices, ascending) from `before` (positions as collision left
+    /// them): project those it carried into an obstacle back out, as
+    /// [`StepHook::after_substep`] does, updating or adding their [`Contact`]s in
+    /// `contacts` (one per particle). The limiter slides held cloth along its
+    /// surface and hands what a held end cannot take to a free end, and neither move
+    /// looks at the obstacle; without this pass those particles end the substep
+    /// inside it.
+    fn after_limit(
+        &mut self,
+        t_s: f64,
+        state: &mut State,
+        before: &[Vec3],
+        moved: &[u32],
+        contacts: &mut Vec<Contact>,
+    ) {
+        let _ = (t_s, state, before, moved, contacts);
+    }
 }
 
 /// A hook that does nothing: free cloth in empty space.
@@ -63,6 +82,10 @@ pub struct Cloth {
     saved_contacts: Vec<Contact>,
     /// Per particle, the normal of its contact this substep (zero when free).
     held: Vec<Vec3>,
+    /// Positions before the strain limiter that follows collision (m).
+    before_limit: Vec<Vec3>,
+    /// Particles that limiter moved.
+    moved: Vec<u32>,
     /// Per structural spring, its squared length before this substep's integration (m²).
     len2_before: Vec<f32>,
     time_s: f64,
@@ -100,6 +123,8 @@ impl Cloth {
             contacts: Vec::new(),
             saved_contacts: Vec::new(),
             held: Vec::new(),
+            before_limit: Vec::new(),
+            moved: Vec::new(),
             len2_before: Vec::new(),
             time_s: 0.0,
             stats: SimStats::default(),
@@ -272,14 +297,25 @@ impl Cloth {
             && !self.contacts.is_empty()
         {
             // Collision pushed particles out and may have re-stretched springs; limit
-            // again with the touching particles held, so only free cloth gives way and
-            // nothing is pushed back in.
+            // again with the touching particles held, so only free cloth gives way.
             self.held.clear();
             self.held.resize(self.state.x.len(), Vec3::zeros());
             for c in &self.contacts {
                 self.held[c.particle as usize] = c.normal;
             }
+            self.before_limit.clone_from(&self.state.x);
             self.stats.strain_corrections += limit_strain(&self.model, &mut self.state, limit, Some(&self.held));
+            // Its slides and the free ends it hands corrections to do not look at the
+            // body: what it moved is collided again. Without this, on CMU 02_01 the
+            // blouse ended 27 frames of 180 with a particle more than 2 mm inside that
+            // the cache knew was inside (docs/pipeline.md).
+            self.moved.clear();
+            let (x, before) = (&self.state.x, &self.before_limit);
+            self.moved.extend((0..x.len() as u32).filter(|&i| x[i as usize] != before[i as usize]));
+            if !self.moved.is_empty() {
+                let t = self.time_s + f64::from(h);
+                hook.after_limit(t, &mut self.state, &self.before_limit, &self.moved, &mut self.contacts);
+            }
         }
         self.check()?;
         self.time_s += f64::from(h);

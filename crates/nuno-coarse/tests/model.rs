@@ -1,7 +1,7 @@
 //! The force model and integrators on small analytic cases.
 
 use approx::assert_relative_eq;
-use nuno_coarse::obstacle::Plane;
+use nuno_coarse::obstacle::{Plane, Sphere};
 use nuno_coarse::{
     Cloth, ClothModel, Contact, IntegratorKind, Material, NoHook, SimParams, SpringKind, State, StepHook, Substeps,
     System, Vec3,
@@ -415,4 +415,83 @@ fn held_ends_lift_off_a_crease_but_never_go_in() {
             assert!(report.max_strain > 0.10, "wrapped cloth is not pulled through: {}", report.max_strain);
         }
     }
+}
+
+/// Two balls side by side, 4 mm apart, rising at 1 m/s through a sheet pinned at its
+/// corners. Collision lifts the cloth over them and stretches it; the strain limiter
+/// then slides cloth held on one ball along its surface, which near the gap is into the
+/// other, and that cloth ends the substep inside unless the hook collides what the
+/// limiter moved (`StepHook::after_limit`, given exactly those particles and where
+/// collision had left them). Cloth pinched between two body parts (the crotch, a hem
+/// between hand and hip) is the case on real garments.
+#[test]
+fn what_the_limiter_moves_after_collision_is_collided_again() {
+    const MARGIN: f32 = 0.005;
+    const RADIUS: f32 = 0.08;
+    struct Balls {
+        again: bool,
+        moved_seen: usize,
+    }
+    fn balls(t: f64) -> [Sphere; 2] {
+        let y = -RADIUS - 0.01 + 1.0 * t as f32;
+        [-1.0, 1.0].map(|side| Sphere {
+            center: Vec3::new(side * (RADIUS + 0.002), y, 0.0),
+            radius_m: RADIUS,
+            velocity: Vec3::y(),
+        })
+    }
+    fn collide(t: f64, s: &mut State, c: &mut Vec<Contact>) {
+        // One contact per particle: the later ball's replaces the earlier's.
+        for ball in balls(t) {
+            ball.collide(&mut s.x, &mut s.v, MARGIN, c);
+        }
+        c.sort_by_key(|c| c.particle);
+        c.reverse();
+        c.dedup_by_key(|c| c.particle);
+        c.reverse();
+    }
+    impl StepHook for Balls {
+        fn after_substep(&mut self, t: f64, s: &mut State, c: &mut Vec<Contact>) {
+            collide(t, s, c);
+        }
+        fn after_limit(&mut self, t: f64, s: &mut State, before: &[Vec3], moved: &[u32], c: &mut Vec<Contact>) {
+            assert!(moved.windows(2).all(|w| w[0] < w[1]), "ascending, no repeats");
+            for i in 0..s.x.len() {
+                let listed = moved.binary_search(&(i as u32)).is_ok();
+                assert_eq!(listed, s.x[i] != before[i], "particle {i}: moved exactly when listed");
+            }
+            self.moved_seen += moved.len();
+            if self.again {
+                c.clear();
+                collide(t, s, c);
+            }
+        }
+    }
+    let run = |again: bool| {
+        let mut g = shapes::grid(16, 16, 0.6, 0.6, 0.0);
+        for p in &mut g.positions {
+            *p -= Vec3::new(0.3, 0.0, 0.3);
+        }
+        let mut m = model_of(&g, &Material::default());
+        for corner in [0, 16, 17 * 16, 17 * 17 - 1] {
+            m.set_kinematic(corner, true).expect("exists");
+        }
+        let mut cloth = Cloth::new(m, State::at_rest(g.positions.clone()), SimParams::default()).expect("valid");
+        let mut hook = Balls { again, moved_seen: 0 };
+        let mut deepest = f32::INFINITY;
+        for f in 0..30 {
+            cloth.step(1.0 / 60.0, &mut hook).expect("stable");
+            let t = f64::from(f + 1) / 60.0;
+            for ball in balls(t) {
+                let d = cloth.state().x.iter().map(|p| (p - ball.center).norm() - RADIUS);
+                deepest = d.fold(deepest, f32::min);
+            }
+        }
+        assert!(hook.moved_seen > 0, "the limiter moved cloth after collision");
+        deepest
+    };
+    let (with, without) = (run(true), run(false));
+    assert!(with >= -1e-5, "collided again: every step ends outside both balls ({with} m)");
+    // Measured: 4.8 mm outside with, 6.6 mm inside without.
+    assert!(without < 0.0, "without it the limiter leaves cloth inside a ball ({without} m)");
 }

@@ -908,38 +908,69 @@ impl StepHook for BodyHook<'_> {
 
     fn after_substep(&mut self, _t: f64, state: &mut State, contacts: &mut Vec<Contact>) {
         let start = std::time::Instant::now();
-        let check_within = 2.0 * self.margin + 0.002;
         for i in 0..state.x.len() {
-            if self.kinematic[i] {
-                continue;
-            }
             // The real travel (following, integration and strain limiting all move
             // particles), plus how far the body can have come towards it.
-            self.bound[i] -= (state.x[i] - self.before[i]).norm() + self.body_step;
-            if self.bound[i] > check_within {
-                continue;
-            }
-            let c = self.cache.track(self.surface, &self.view, i, state.x[i]);
-            self.bound[i] = c.signed_distance;
-            if c.signed_distance < 1.5 * self.margin {
-                let surface_velocity = self.view.velocity(c.vertex, self.dt_frame);
-                if c.signed_distance < self.margin {
-                    let target = c.closest + self.margin * c.normal;
-                    contacts.push(nuno_coarse::obstacle::resolve_contact(
-                        i as u32,
-                        &mut state.x[i],
-                        &mut state.v[i],
-                        target,
-                        c.normal,
-                        surface_velocity,
-                    ));
-                    self.bound[i] = self.margin;
-                } else {
-                    contacts.push(Contact { particle: i as u32, normal: c.normal, surface_velocity });
-                }
+            let travel = (state.x[i] - self.before[i]).norm() + self.body_step;
+            if let Some(c) = self.collide(i, travel, state) {
+                contacts.push(c);
             }
         }
         self.contacts += contacts.len() as u32;
         self.collide_s += start.elapsed().as_secs_f64();
+    }
+
+    fn after_limit(&mut self, _t: f64, state: &mut State, before: &[Vec3], moved: &[u32], contacts: &mut Vec<Contact>) {
+        let start = std::time::Instant::now();
+        // `after_substep` pushed contacts in ascending particle order.
+        let sorted = contacts.len();
+        for &i in moved {
+            let i = i as usize;
+            let Some(c) = self.collide(i, (state.x[i] - before[i]).norm(), state) else {
+                continue;
+            };
+            match contacts[..sorted].binary_search_by_key(&c.particle, |c| c.particle) {
+                Ok(k) => contacts[k] = c,
+                Err(_) => {
+                    contacts.push(c);
+                    self.contacts += 1;
+                }
+            }
+        }
+        self.collide_s += start.elapsed().as_secs_f64();
+    }
+}
+
+impl BodyHook<'_> {
+    /// Collision of free particle `i`, which moved by `travel` (m, with the body's
+    /// approach) since it was last tracked: tracked unless its distance bound keeps it
+    /// clear, pushed out to the margin if inside it; its contact if within 1.5 margins.
+    fn collide(&mut self, i: usize, travel: f32, state: &mut State) -> Option<Contact> {
+        if self.kinematic[i] {
+            return None;
+        }
+        self.bound[i] -= travel;
+        if self.bound[i] > 2.0 * self.margin + 0.002 {
+            return None;
+        }
+        let c = self.cache.track(self.surface, &self.view, i, state.x[i]);
+        self.bound[i] = c.signed_distance;
+        if c.signed_distance >= 1.5 * self.margin {
+            return None;
+        }
+        let surface_velocity = self.view.velocity(c.vertex, self.dt_frame);
+        if c.signed_distance >= self.margin {
+            return Some(Contact { particle: i as u32, normal: c.normal, surface_velocity });
+        }
+        let target = c.closest + self.margin * c.normal;
+        self.bound[i] = self.margin;
+        Some(nuno_coarse::obstacle::resolve_contact(
+            i as u32,
+            &mut state.x[i],
+            &mut state.v[i],
+            target,
+            c.normal,
+            surface_velocity,
+        ))
     }
 }
