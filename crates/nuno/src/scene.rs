@@ -941,6 +941,16 @@ impl StepHook for BodyHook<'_> {
     }
 }
 
+/// Most pushes out of the body per particle and collision pass. A push along the
+/// closest triangle's normal can end inside a neighbouring triangle of a crease (the
+/// armpit) or inside a second body part; a particle that was inside is then tracked
+/// again and pushed from there (one that was only within the margin is not: checking
+/// every push cost 60% more collision time in `table1`). Seven runs of the blouse on
+/// CMU 02_01 (`nuno-eval spread`), frames with a particle deeper than 2 mm, median: 36
+/// with one push, 25 with two, 14 with three, 17 with five (a hem pinched between hand
+/// and hip swaps sides each time); peak strain median 52.6 / 57.0 / 40.0 / 54.7%.
+const MAX_PUSHES: u32 = 3;
+
 impl BodyHook<'_> {
     /// Collision of free particle `i`, which moved by `travel` (m, with the body's
     /// approach) since it was last tracked: tracked unless its distance bound keeps it
@@ -962,15 +972,22 @@ impl BodyHook<'_> {
         if c.signed_distance >= self.margin {
             return Some(Contact { particle: i as u32, normal: c.normal, surface_velocity });
         }
-        let target = c.closest + self.margin * c.normal;
         self.bound[i] = self.margin;
-        Some(nuno_coarse::obstacle::resolve_contact(
-            i as u32,
-            &mut state.x[i],
-            &mut state.v[i],
-            target,
-            c.normal,
-            surface_velocity,
-        ))
+        let (mut c, mut surface_velocity) = (c, surface_velocity);
+        let mut pushes = 1;
+        loop {
+            let target = c.closest + self.margin * c.normal;
+            let (x, v) = (&mut state.x[i], &mut state.v[i]);
+            let contact = nuno_coarse::obstacle::resolve_contact(i as u32, x, v, target, c.normal, surface_velocity);
+            if pushes == MAX_PUSHES || (pushes == 1 && c.signed_distance >= 0.0) {
+                return Some(contact);
+            }
+            c = self.cache.track(self.surface, &self.view, i, state.x[i]);
+            if c.signed_distance >= 0.0 {
+                return Some(contact);
+            }
+            surface_velocity = self.view.velocity(c.vertex, self.dt_frame);
+            pushes += 1;
+        }
     }
 }

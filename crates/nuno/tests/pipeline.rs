@@ -11,8 +11,8 @@
 //! frame. Measured today (docs/pipeline.md): the pencil skirt in the walk meets every
 //! bound, the long skirt and the pants in the walk the depth bound (the pants at 0–0.4
 //! mm since the cache's exact nearest vertex, 9.0–9.4 mm before); the blouse (up to
-//! 11.5 mm) misses it where skinning folds the armpits, a pencil skirt cannot follow a
-//! run, and the dance tears the long skirt. Strain peaks at 10–77% in the walk outside
+//! 8.4 mm) misses it where skinning folds the armpits, a pencil skirt cannot follow a
+//! run, and the dance tears the long skirt. Strain peaks at 10–61% in the walk outside
 //! the pencil skirt. For skirts the test measures how much more girth the legs
 //! demand than the skirt has ([`girth_demand`]): over 10% at full stride for the long
 //! skirt in the walk and the pencil skirt in the run, so there the strain bound cannot
@@ -252,15 +252,13 @@ fn garments_ride_real_motion() {
     // issue's 2 mm and 10% where every run meets them; one run is one trajectory, and a
     // change that only picks another must not fail here. Agreement (an aggregate of
     // 30,000–90,000 queries): today's less a margin; the 99.9% where met.
-    // The blouse's strain bound is set by its worst run (77%, a hem particle pinched
-    // between the hand and the hip, docs/pipeline.md); the median run peaks at 53%.
     let cases: &[(&str, &str, f64, f32, f32, f64)] = &[
         ("mocap/cmu-mb/02_01.bvh", "skirt_pencil_on_female.obj", 2.0, 2.0, 0.10, 99.9),
         ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.73, 99.9),
         ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.123, 99.9),
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 13.8, 0.93, 99.9),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 10.1, 0.60, 99.9),
         ("mocap/cmu-mb/09_11.bvh", "skirt_pencil_on_female.obj", 1.3, 13.8, 0.30, 99.9),
-        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 3.0, 154.2, 4.44, 99.6),
+        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 3.0, 184.4, 3.67, 99.6),
     ];
     for &(clip, garment, seconds, depth_bound, strain_bound, agree_bound) in cases {
         let o = run(clip, garment, seconds);
