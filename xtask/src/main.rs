@@ -11,6 +11,7 @@
 //! | `stability [--quick]` | the integrator × dt × stiffness × particles sweep → `docs/stability/` |
 //! | `bench [ARGS]` | criterion benches (`cargo bench --workspace`) |
 //! | `golden [--bless]` | runs the golden tests; `--bless` rewrites the goldens, deliberately |
+//! | `gpu [ARGS]` | GPU against CPU: `nuno gpu-check` (the surface stage's PN evaluation, eq. 2 and shading normals on the GPU beside the CPU pipeline, frame by frame) |
 //! | `assets` | rebuilds the committed default body from PyPI `anny==0.6.2` (needs pip and network) |
 
 mod assets;
@@ -71,6 +72,13 @@ fn main() -> anyhow::Result<()> {
             c.args(&rest);
             run(c)
         }
+        Some("gpu") => {
+            let mut c = cargo();
+            c.args(["run", "--release", "-p", "nuno-cli", "--", "gpu-check"]);
+            // `cargo xtask gpu -- --frames 10` and `cargo xtask gpu --frames 10` alike.
+            c.args(rest.iter().skip_while(|a| *a == "--"));
+            run(c)
+        }
         Some("golden") => {
             let mut c = cargo();
             c.args(["test", "--workspace", "golden"]);
@@ -81,7 +89,7 @@ fn main() -> anyhow::Result<()> {
         }
         other => {
             eprintln!(
-                "usage: cargo xtask <ci | tidy | stability [--quick] | spread [--runs N] | bench [ARGS] | golden [--bless] | assets>{}",
+                "usage: cargo xtask <ci | tidy | stability [--quick] | spread [--runs N] | bench [ARGS] | golden [--bless] | gpu [ARGS] | assets>{}",
                 other.map(|o| format!(" (unknown: {o})")).unwrap_or_default()
             );
             std::process::exit(2)

@@ -1,5 +1,6 @@
 //! `nuno`: the command-line front of the cloth pipeline.
 
+mod gpu_check;
 mod play;
 mod render;
 mod simulate;
@@ -39,6 +40,9 @@ enum Command {
     /// Simulate garments on a body driven by a BVH clip; OBJ frames of body and coarse
     /// garments, and per-stage times.
     Simulate(simulate::SimulateArgs),
+    /// Run the surface stage's geometric part (PN evaluation, eq. 2, shading normals)
+    /// on the GPU beside the CPU pipeline, frame by frame, and compare the two.
+    GpuCheck(gpu_check::GpuCheckArgs),
     /// Render OBJ meshes to a PNG (orthographic, shaded), to look at frames.
     Render(render::RenderArgs),
     /// Play a BVH clip on a body and write OBJ frames of the posed body.
@@ -106,6 +110,7 @@ fn main() -> anyhow::Result<()> {
             s => anyhow::bail!("--scene {s:?}: use tryon or sphere"),
         },
         Command::Simulate(args) => simulate::run(&args)?,
+        Command::GpuCheck(args) => gpu_check::run(&args)?,
         Command::Render(args) => render::run(&args)?,
         Command::Play(args) => play::run(&args)?,
         Command::ImportGarment { mpfb, group, out } => {

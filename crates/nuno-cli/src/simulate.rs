@@ -49,7 +49,7 @@ pub(crate) struct SimulateArgs {
     parallel: bool,
 }
 
-fn load_garment(path: &Path, units: &str) -> anyhow::Result<PolyMesh> {
+pub(crate) fn load_garment(path: &Path, units: &str) -> anyhow::Result<PolyMesh> {
     let unit = match units {
         "auto" => {
             let (probe, _) = read_obj(path, ObjReadOptions::default())?;

@@ -233,6 +233,13 @@ impl GarmentSurface {
         self.penetration.floor()
     }
 
+    /// The final-height clearances of the last frame (M8 after the wrinkles): where a
+    /// height was lowered or a vertex pushed out along the body normal. The pushes are
+    /// in [`GarmentSurface::positions`] but not in `P_smoothed + h n_i`.
+    pub fn clearances(&self) -> &[nuno_refine::Clearance] {
+        self.penetration.clearances()
+    }
+
     /// Each detail vertex's base distance to the body from the last frame (m; NaN
     /// where not looked at), see [`Penetration::base_distances`].
     pub fn base_distances(&self) -> &[f32] {

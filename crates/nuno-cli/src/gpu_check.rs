@@ -1,0 +1,160 @@
+//! `nuno gpu-check`: the geometric part of the surface stage (PN evaluation, eq. 2,
+//! shading normals) run on the GPU beside the CPU pipeline, frame by frame, and
+//! compared with the CPU's detail surface.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use nuno::Scene;
+use nuno::body::bvh::Bvh;
+use nuno::mesh::Vec3;
+use nuno::{GarmentSpec, MotionSource, SceneParams, Stage};
+use nuno_gpu::{GpuContext, GpuSurface};
+
+#[derive(clap::Args)]
+pub(crate) struct GpuCheckArgs {
+    /// Frames at 60 fps (the first 60 are the blend-in).
+    #[arg(long, default_value_t = 120)]
+    frames: u32,
+    /// Garment OBJ (repeat for several); without it, the embedded try-on scene (the
+    /// default body in the long skirt, swaying).
+    #[arg(long = "garment")]
+    garments: Vec<PathBuf>,
+    /// BVH clip for `--garment` (retargeted onto the default body).
+    #[arg(long)]
+    clip: Option<PathBuf>,
+    /// Largest position difference allowed (m).
+    #[arg(long, default_value_t = 1e-5)]
+    position_tolerance: f32,
+    /// Largest difference allowed in a shading normal's components.
+    #[arg(long, default_value_t = 1e-4)]
+    normal_tolerance: f32,
+}
+
+/// One garment's comparison over the run.
+#[derive(Default)]
+struct Compared {
+    name: String,
+    vertices: usize,
+    frames: u32,
+    /// Largest |GPU − CPU| of a position component (m), and of a normal component.
+    position: f32,
+    normal: f32,
+    /// Vertex-frames left out of each comparison: pushed out along the body normal
+    /// (`GarmentSurface::clearances`), which eq. 2 on the GPU does not do, and for the
+    /// normals those and their neighbours.
+    skipped_positions: usize,
+    skipped_normals: usize,
+    gpu_s: f64,
+}
+
+pub(crate) fn run(args: &GpuCheckArgs) -> anyhow::Result<()> {
+    for (name, t) in [("--position-tolerance", args.position_tolerance), ("--normal-tolerance", args.normal_tolerance)]
+    {
+        if !(t.is_finite() && t >= 0.0) {
+            bail!("{name} {t}: must be a finite, non-negative difference");
+        }
+    }
+    let ctx = GpuContext::new().context("gpu-check needs a GPU adapter (a software one will do)")?;
+    let mut scene = build_scene(args)?;
+    let mut gpus = Vec::new();
+    let mut compared = Vec::new();
+    for g in scene.garments() {
+        let Some(ds) = g.detail_surface() else { continue };
+        let h_normal = ds.params().wrinkle.h_normal_m;
+        gpus.push(Some(GpuSurface::new(&ctx, ds.tessellation(), h_normal)?));
+        compared.push(Compared { name: g.name.clone(), vertices: ds.positions().len(), ..Default::default() });
+    }
+    if gpus.is_empty() {
+        bail!("no garment has a surface stage to compare");
+    }
+    let (mut surface, mut normals) = (Vec::new(), Vec::new());
+    let (mut pushed, mut near_pushed) = (Vec::new(), Vec::new());
+    let mut cpu_s = 0.0;
+    let bar = crate::progress(u64::from(args.frames), "gpu-check");
+    for _ in 0..args.frames {
+        let stats = scene.step(1.0 / 60.0)?;
+        cpu_s += stats.stage_s(Stage::Surface) + stats.stage_s(Stage::Normals);
+        for (g, (gpu, c)) in scene.garments().iter().zip(gpus.iter_mut().zip(&mut compared)) {
+            let (Some(ds), Some(gpu)) = (g.detail_surface(), gpu.as_mut()) else { continue };
+            let start = std::time::Instant::now();
+            gpu.run(&ctx, ds.pn(), ds.heights(), &mut surface, &mut normals)?;
+            c.gpu_s += start.elapsed().as_secs_f64();
+            let n = ds.positions().len();
+            pushed.clear();
+            pushed.resize(n, false);
+            for cl in ds.clearances().iter().filter(|cl| cl.offset != Vec3::zeros()) {
+                pushed[cl.vertex as usize] = true;
+            }
+            let tess = ds.tessellation();
+            near_pushed.clear();
+            near_pushed.extend((0..n).map(|d| pushed[d] || tess.neighbors(d).iter().any(|&j| pushed[j as usize])));
+            for d in 0..n {
+                if pushed[d] {
+                    c.skipped_positions += 1;
+                } else {
+                    c.position = c.position.max(max_diff(surface[2 * d], ds.positions()[d]));
+                }
+                if near_pushed[d] {
+                    c.skipped_normals += 1;
+                } else {
+                    c.normal = c.normal.max(max_diff(normals[d], ds.normals()[d]));
+                }
+            }
+            c.frames += 1;
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    println!("GPU: {}", ctx.describe());
+    println!("surface stage on the GPU (PN evaluation, eq. 2, shading normals) against the CPU pipeline's:");
+    let mut failed = false;
+    for c in &compared {
+        let frames = f64::from(c.frames.max(1));
+        println!(
+            "  {}: {} detail vertices, {} frames; positions within {:.1e} m, normals within {:.1e}; left out per frame: {:.1} pushed vertices (positions), {:.1} with a pushed neighbour (normals); GPU {:.3} ms/frame (upload, three kernels, read-back)",
+            c.name,
+            c.vertices,
+            c.frames,
+            c.position,
+            c.normal,
+            c.skipped_positions as f64 / frames,
+            c.skipped_normals as f64 / frames,
+            1e3 * c.gpu_s / frames
+        );
+        failed |= !(c.position <= args.position_tolerance && c.normal <= args.normal_tolerance);
+    }
+    println!(
+        "CPU: {:.3} ms/frame for the PN and normals stages of all garments (their share of `table1`'s surface and normals rows)",
+        1e3 * cpu_s / f64::from(args.frames.max(1))
+    );
+    if failed {
+        bail!("GPU and CPU surfaces differ beyond {} m / {} (normals)", args.position_tolerance, args.normal_tolerance);
+    }
+    println!("GPU matches CPU within {} m and {} (normals)", args.position_tolerance, args.normal_tolerance);
+    Ok(())
+}
+
+/// The largest component difference between a GPU word and a CPU vector.
+fn max_diff(g: [f32; 4], c: Vec3) -> f32 {
+    (g[0] - c.x).abs().max((g[1] - c.y).abs()).max((g[2] - c.z).abs())
+}
+
+fn build_scene(args: &GpuCheckArgs) -> anyhow::Result<Scene> {
+    if args.garments.is_empty() {
+        if args.clip.is_some() {
+            bail!("--clip needs --garment");
+        }
+        return Ok(nuno::demo::TryOnDemo::default().scene()?);
+    }
+    let Some(clip) = &args.clip else { bail!("--garment needs --clip") };
+    let body = nuno::assets::default_body()?;
+    let clip = Bvh::read(clip)?.to_clip(Default::default())?;
+    let mut specs = Vec::new();
+    for g in &args.garments {
+        let name = g.file_stem().map_or_else(|| g.display().to_string(), |s| s.to_string_lossy().into_owned());
+        let mesh = crate::simulate::load_garment(g, "auto").with_context(|| format!("loading {}", g.display()))?;
+        specs.push(GarmentSpec::new(name, mesh));
+    }
+    Ok(Scene::new(body, MotionSource::Retargeted(clip, Default::default()), specs, SceneParams::default())?)
+}
