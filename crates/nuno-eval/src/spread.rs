@@ -10,6 +10,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use anyhow::Context as _;
+
 use nuno::body::bvh::Bvh;
 use nuno::mesh::LengthUnit;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
@@ -17,15 +19,23 @@ use nuno::{GarmentSpec, MotionSource, Scene, SceneParams};
 
 use crate::data;
 
-/// The cases of the pipeline test: clip, garment, seconds after the blend-in.
-const CASES: &[(&str, &str, f64)] = &[
-    ("02_01", "skirt_pencil_on_female.obj", 2.0),
-    ("02_01", "helper-skirt_on_female.obj", 2.0),
-    ("02_01", "pants_on_female.obj", 2.0),
-    ("02_01", "blouse_longsleeve_on_female.obj", 2.0),
-    ("09_11", "skirt_pencil_on_female.obj", 1.3),
-    ("05_06", "helper-skirt_on_female.obj", 3.0),
-];
+/// The runs of the pipeline test (`testdata/scenes/acceptance_runs.json`): clip id,
+/// garment file, seconds after the blend-in.
+fn cases() -> anyhow::Result<Vec<(String, String, f64)>> {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../testdata/scenes/acceptance_runs.json");
+    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let doc: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let runs = doc["runs"].as_array().with_context(|| format!("{}: no \"runs\" list", path.display()))?;
+    runs.iter()
+        .map(|r| {
+            let field = |k: &str| r[k].as_str().map(str::to_owned);
+            match (field("clip"), field("garment"), r["seconds"].as_f64()) {
+                (Some(c), Some(g), Some(s)) => Ok((c, g, s)),
+                _ => anyhow::bail!("{}: a run needs clip, garment and seconds: {r}", path.display()),
+            }
+        })
+        .collect()
+}
 
 /// One run's figures (up to the frame it failed at, if it did).
 #[derive(Clone, Copy, Debug)]
@@ -85,7 +95,8 @@ pub(crate) fn run(out: &Path, runs: usize, offset_ms: f64) -> anyhow::Result<()>
     let mut md = String::from(
         "| clip | garment | deepest particle (mm) | frames > 2 mm | peak strain (%) | frames > 10% | runs failed |\n|---|---|---|---|---|---|---|\n",
     );
-    for &(clip, garment, seconds) in CASES {
+    for (clip, garment, seconds) in cases()? {
+        let (clip, garment, seconds) = (clip.as_str(), garment.as_str(), seconds);
         let mut all = Vec::with_capacity(runs);
         for k in 0..runs {
             let start_ms = offset_ms * k as f64;

@@ -246,21 +246,20 @@ fn hull_perimeter(mut p: Vec<[f32; 2]>) -> f32 {
 fn garments_ride_real_motion() {
     let dir = nuno_testkit::scratch_dir("pipeline");
     let mut report = String::new();
-    // (clip, garment, seconds after blend-in, depth bound mm, strain bound, cache
-    // agreement bound %). Depth and strain: the largest of seven runs with the clip
-    // started 0.25 ms apart (`cargo xtask spread`, docs/pipeline.md) ×1.2, or the
-    // issue's 2 mm and 10% where every run meets them; one run is one trajectory, and a
-    // change that only picks another must not fail here. Agreement (an aggregate of
-    // 30,000–90,000 queries): today's less a margin; the 99.9% where met.
-    let cases: &[(&str, &str, f64, f32, f32, f64)] = &[
-        ("mocap/cmu-mb/02_01.bvh", "skirt_pencil_on_female.obj", 2.0, 2.0, 0.10, 99.9),
-        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.73, 99.9),
-        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.123, 99.9),
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 10.1, 0.60, 99.9),
-        ("mocap/cmu-mb/09_11.bvh", "skirt_pencil_on_female.obj", 1.3, 13.8, 0.30, 99.9),
-        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 3.0, 184.4, 3.67, 99.6),
-    ];
-    for &(clip, garment, seconds, depth_bound, strain_bound, agree_bound) in cases {
+    // The runs and their bounds, and how the bounds were set, are data
+    // (`testdata/scenes/acceptance_runs.json`; `cargo xtask spread` repeats the runs).
+    let path = nuno_testkit::testdata("scenes/acceptance_runs.json");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let runs: serde_json::Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let runs = runs["runs"].as_array().unwrap_or_else(|| panic!("{}: no \"runs\" list", path.display()));
+    assert_eq!(runs.len(), 6, "{}: the issue's six runs", path.display());
+    for case in runs {
+        let text = |key: &str| case[key].as_str().unwrap_or_else(|| panic!("{}: {key} in {case}", path.display()));
+        let number = |key: &str| case[key].as_f64().unwrap_or_else(|| panic!("{}: {key} in {case}", path.display()));
+        let clip = format!("mocap/cmu-mb/{}.bvh", text("clip"));
+        let (clip, garment, seconds) = (clip.as_str(), text("garment"), number("seconds"));
+        let (depth_bound, strain_bound) = (number("deepest_mm") as f32, number("peak_strain") as f32);
+        let agree_bound = number("agreement_pct");
         let o = run(clip, garment, seconds);
         let agree = 100.0 * o.cache_agree.0 as f64 / o.cache_agree.1.max(1) as f64;
         let agree_left = 100.0 * o.cache_agree_left.0 as f64 / o.cache_agree_left.1.max(1) as f64;
