@@ -793,6 +793,7 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
         dt_frame: dt_s,
         collide_s: 0.0,
         contacts: 0,
+        repushes: 0,
         body_step: 0.0,
     };
     let start = std::time::Instant::now();
@@ -803,6 +804,7 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
     stats.add(Stage::Collide, hook.collide_s);
     stats.add(Stage::Follow, hook.follow_s);
     stats.collisions += hook.contacts;
+    stats.repushes += hook.repushes;
     stats.substeps += report.substeps;
     stats.recoveries += report.recoveries;
     stats.max_strain = stats.max_strain.max(report.max_strain);
@@ -879,6 +881,7 @@ struct BodyHook<'a> {
     dt_frame: f32,
     collide_s: f64,
     contacts: u32,
+    repushes: u32,
     body_step: f32,
 }
 
@@ -988,6 +991,7 @@ impl BodyHook<'_> {
             }
             surface_velocity = self.view.velocity(c.vertex, self.dt_frame);
             pushes += 1;
+            self.repushes += 1;
         }
     }
 }

@@ -75,6 +75,10 @@ pub struct FrameStats {
     pub substeps: u32,
     /// Particles found touching an obstacle or the body (summed over substeps).
     pub collisions: u32,
+    /// Extra pushes out of the body: a particle whose first push in a collision pass
+    /// left it inside (a crease, or a second body part) is pushed again, at most twice
+    /// more (summed over particles and substeps).
+    pub repushes: u32,
     /// Nearest-vertex searches restarted from scratch.
     pub reseeds: u32,
     /// Steps that needed blow-up recovery.
@@ -100,6 +104,7 @@ impl FrameStats {
         }
         self.substeps += other.substeps;
         self.collisions += other.collisions;
+        self.repushes += other.repushes;
         self.reseeds += other.reseeds;
         self.recoveries += other.recoveries;
         self.max_strain = self.max_strain.max(other.max_strain);
@@ -140,6 +145,7 @@ pub struct StageTable {
     max: [f64; 11],
     substeps: u64,
     collisions: u64,
+    repushes: u64,
     reseeds: u64,
     recoveries: u64,
     max_strain: f32,
@@ -157,6 +163,7 @@ impl StageTable {
         }
         self.substeps += u64::from(f.substeps);
         self.collisions += u64::from(f.collisions);
+        self.repushes += u64::from(f.repushes);
         self.reseeds += u64::from(f.reseeds);
         self.recoveries += u64::from(f.recoveries);
         self.max_strain = self.max_strain.max(f.max_strain);
@@ -207,10 +214,11 @@ impl fmt::Display for StageTable {
         let per = |x: u64| if self.frames == 0 { 0.0 } else { x as f64 / self.frames as f64 };
         write!(
             f,
-            "{} frames; per frame: {:.1} substeps, {:.1} contacts, {:.2} re-seeds; {} recoveries; max strain {:.1}%",
+            "{} frames; per frame: {:.1} substeps, {:.1} contacts ({:.1} pushed again), {:.2} re-seeds; {} recoveries; max strain {:.1}%",
             self.frames,
             per(self.substeps),
             per(self.collisions),
+            per(self.repushes),
             per(self.reseeds),
             self.recoveries,
             100.0 * self.max_strain
