@@ -966,17 +966,16 @@ impl BodyHook<'_> {
         if self.bound[i] > 2.0 * self.margin + 0.002 {
             return None;
         }
-        let c = self.cache.track(self.surface, &self.view, i, state.x[i]);
+        let mut c = self.cache.track(self.surface, &self.view, i, state.x[i]);
         self.bound[i] = c.signed_distance;
         if c.signed_distance >= 1.5 * self.margin {
             return None;
         }
-        let surface_velocity = self.view.velocity(c.vertex, self.dt_frame);
+        let mut surface_velocity = self.view.velocity(c.vertex, self.dt_frame);
         if c.signed_distance >= self.margin {
             return Some(Contact { particle: i as u32, normal: c.normal, surface_velocity });
         }
         self.bound[i] = self.margin;
-        let (mut c, mut surface_velocity) = (c, surface_velocity);
         let mut pushes = 1;
         loop {
             let target = c.closest + self.margin * c.normal;
