@@ -38,6 +38,8 @@ struct Outcome {
     frames_strain_over_10pct: usize,
     /// Frames that `FrameStats::overstretched` flagged (a spring past 50%).
     frames_overstretched: usize,
+    /// Extra pushes out of the body (`FrameStats::repushes`), over the run.
+    repushes: u64,
     worst_attach_mm: f32,
     /// Largest strain of a spring between two attached particles.
     worst_attached_strain: f32,
@@ -83,6 +85,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         worst_strain: 0.0,
         frames_strain_over_10pct: 0,
         frames_overstretched: 0,
+        repushes: 0,
         worst_attach_mm: 0.0,
         worst_attached_strain: 0.0,
         cache_agree: (0, 0),
@@ -107,6 +110,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         o.worst_strain = o.worst_strain.max(st.max_strain);
         o.frames_strain_over_10pct += usize::from(st.max_strain > 0.10);
         o.frames_overstretched += usize::from(st.overstretched > 0);
+        o.repushes += u64::from(st.repushes);
         assert_eq!(st.overstretched > 0, st.max_strain > nuno::coarse::OVERSTRETCHED, "{clip} {garment} frame {f}");
         let depth = scene.penetration(0).into_iter().fold(0.0f32, f32::max) * 1e3;
         o.worst_depth_mm = o.worst_depth_mm.max(depth);
@@ -264,7 +268,7 @@ fn garments_ride_real_motion() {
         let agree = 100.0 * o.cache_agree.0 as f64 / o.cache_agree.1.max(1) as f64;
         let agree_left = 100.0 * o.cache_agree_left.0 as f64 / o.cache_agree_left.1.max(1) as f64;
         let line = format!(
-            "{clip} {garment}: {} frames; deepest {:.1} mm ({} frames deeper than 2 mm); peak strain {:.1}% ({} frames over 10%, {} flagged overstretched past 50%); attached within {:.2} mm; cache closest point within 5 mm of the oracle's for {agree:.2}% of {} near-body queries ({} of the misses equally near, within 1 mm), {agree_left:.2}% as the substeps left it; {:.1} ms/frame (test build, with the oracle checks)",
+            "{clip} {garment}: {} frames; deepest {:.1} mm ({} frames deeper than 2 mm); peak strain {:.1}% ({} frames over 10%, {} flagged overstretched past 50%); attached within {:.2} mm; {:.1} extra pushes per frame; cache closest point within 5 mm of the oracle's for {agree:.2}% of {} near-body queries ({} of the misses equally near, within 1 mm), {agree_left:.2}% as the substeps left it; {:.1} ms/frame (test build, with the oracle checks)",
             o.frames,
             o.worst_depth_mm,
             o.frames_deeper_2mm,
@@ -272,6 +276,7 @@ fn garments_ride_real_motion() {
             o.frames_strain_over_10pct,
             o.frames_overstretched,
             o.worst_attach_mm,
+            o.repushes as f64 / o.frames as f64,
             o.cache_agree.1,
             o.cache_ties,
             o.ms_per_frame
@@ -298,6 +303,11 @@ fn garments_ride_real_motion() {
         eprintln!("{line}");
         let _ = writeln!(report, "{line}");
         assert!(o.worst_attach_mm < 5.0, "{line}");
+        // Particles the first push leaves inside are pushed again (scene.rs,
+        // MAX_PUSHES): where the blouse is pinched between arm and torso, every run.
+        if garment.contains("blouse") {
+            assert!(o.repushes > 0, "{line}");
+        }
         // A tear is reported: never in the walk's pencil skirt (8% peak), on many
         // frames of the dance (65–67 of 240), where the legs spread the long skirt to three
         // times its girth.
