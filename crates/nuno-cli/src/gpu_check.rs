@@ -8,7 +8,7 @@ use anyhow::{Context, bail};
 use nuno::Scene;
 use nuno::body::bvh::Bvh;
 use nuno::mesh::Vec3;
-use nuno::{GarmentSpec, MotionSource, SceneParams, Stage};
+use nuno::{MotionSource, SceneParams, Stage};
 use nuno_gpu::{GpuContext, GpuSurface};
 
 #[derive(clap::Args)]
@@ -150,11 +150,6 @@ fn build_scene(args: &GpuCheckArgs) -> anyhow::Result<Scene> {
     let Some(clip) = &args.clip else { bail!("--garment needs --clip") };
     let body = nuno::assets::default_body()?;
     let clip = Bvh::read(clip)?.to_clip(Default::default())?;
-    let mut specs = Vec::new();
-    for g in &args.garments {
-        let name = g.file_stem().map_or_else(|| g.display().to_string(), |s| s.to_string_lossy().into_owned());
-        let mesh = crate::simulate::load_garment(g, "auto").with_context(|| format!("loading {}", g.display()))?;
-        specs.push(GarmentSpec::new(name, mesh));
-    }
+    let specs = crate::simulate::garment_specs(&args.garments, "auto")?;
     Ok(Scene::new(body, MotionSource::Retargeted(clip, Default::default()), specs, SceneParams::default())?)
 }

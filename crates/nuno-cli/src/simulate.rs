@@ -49,7 +49,7 @@ pub(crate) struct SimulateArgs {
     parallel: bool,
 }
 
-pub(crate) fn load_garment(path: &Path, units: &str) -> anyhow::Result<PolyMesh> {
+fn load_garment(path: &Path, units: &str) -> anyhow::Result<PolyMesh> {
     let unit = match units {
         "auto" => {
             let (probe, _) = read_obj(path, ObjReadOptions::default())?;
@@ -67,6 +67,18 @@ pub(crate) fn load_garment(path: &Path, units: &str) -> anyhow::Result<PolyMesh>
         u => LengthUnit::parse(u).with_context(|| format!("--units {u:?}: use m, dm, cm, mm or auto"))?,
     };
     Ok(read_obj(path, ObjReadOptions { unit })?.0)
+}
+
+/// A garment spec per OBJ file, named by its file stem, in `units` (see `--units`).
+pub(crate) fn garment_specs(paths: &[PathBuf], units: &str) -> anyhow::Result<Vec<GarmentSpec>> {
+    paths
+        .iter()
+        .map(|g| {
+            let name = g.file_stem().map_or_else(|| g.display().to_string(), |s| s.to_string_lossy().into_owned());
+            let mesh = load_garment(g, units).with_context(|| format!("loading {}", g.display()))?;
+            Ok(GarmentSpec::new(name, mesh))
+        })
+        .collect()
 }
 
 pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
@@ -87,15 +99,9 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     if args.coarse_only && args.write == "detail" {
         bail!("--write detail needs the surface stage; drop --coarse-only");
     }
-    let mut specs = Vec::new();
-    for g in &args.garments {
-        let name = g.file_stem().map_or_else(|| g.display().to_string(), |s| s.to_string_lossy().into_owned());
-        let mut spec =
-            GarmentSpec::new(name, load_garment(g, &args.units).with_context(|| format!("loading {}", g.display()))?);
-        if args.coarse_only {
-            spec.surface = None;
-        }
-        specs.push(spec);
+    let mut specs = garment_specs(&args.garments, &args.units)?;
+    if args.coarse_only {
+        specs.iter_mut().for_each(|s| s.surface = None);
     }
     let params = SceneParams { follow, parallel_garments: args.parallel, ..Default::default() };
     let seconds = args.seconds.unwrap_or(clip.duration_s()) + f64::from(params.blend_in_s);
