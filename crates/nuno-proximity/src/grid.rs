@@ -32,9 +32,10 @@ pub struct VertexGrid {
     items: Vec<u32>,
     /// Their positions, in the same order (a query reads them in sequence).
     item_positions: Vec<Vec3>,
-    /// Per input vertex, its bucket (scratch for the counting sort; `u32::MAX`: left
-    /// out, its position not finite).
-    bucket_of: Vec<u32>,
+    /// Per input vertex, its bucket and position (scratch for the counting sort, so
+    /// each position is gathered from the view once; bucket `u32::MAX`: left out, its
+    /// position not finite).
+    bucket_of: Vec<(u32, Vec3)>,
 }
 
 impl VertexGrid {
@@ -54,7 +55,7 @@ impl VertexGrid {
                 Some(c) => hash(c) & mask,
                 None => u32::MAX,
             };
-            self.bucket_of.push(b);
+            self.bucket_of.push((b, p));
             if b != u32::MAX {
                 self.start[b as usize + 1] += 1;
             }
@@ -69,14 +70,14 @@ impl VertexGrid {
         self.item_positions.resize(n_items, Vec3::zeros());
         // Place each vertex at the end of its bucket's free range, counting down from
         // the next bucket's start: after the pass every start is back where it began.
-        for (&v, &b) in vertices.iter().zip(&self.bucket_of).rev() {
+        for (&v, &(b, p)) in vertices.iter().zip(&self.bucket_of).rev() {
             if b == u32::MAX {
                 continue;
             }
             let slot = &mut self.start[b as usize + 1];
             *slot -= 1;
             self.items[*slot as usize] = v;
-            self.item_positions[*slot as usize] = view.position(v);
+            self.item_positions[*slot as usize] = p;
         }
         // `start[b + 1]` now holds where bucket `b` begins: shift the starts down.
         self.start.rotate_left(1);
