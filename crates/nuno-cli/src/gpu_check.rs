@@ -81,14 +81,19 @@ pub(crate) fn run(args: &GpuCheckArgs) -> anyhow::Result<()> {
             gpu.run(&ctx, ds.pn(), ds.heights(), &mut surface, &mut normals)?;
             c.gpu_s += start.elapsed().as_secs_f64();
             let n = ds.positions().len();
+            // Pushed vertices, and for the normals those and their neighbours (a
+            // vertex's fan is its neighbours): marked from the few pushed ones.
+            let tess = ds.tessellation();
             pushed.clear();
             pushed.resize(n, false);
-            for cl in ds.clearances().iter().filter(|cl| cl.offset != Vec3::zeros()) {
-                pushed[cl.vertex as usize] = true;
-            }
-            let tess = ds.tessellation();
             near_pushed.clear();
-            near_pushed.extend((0..n).map(|d| pushed[d] || tess.neighbors(d).iter().any(|&j| pushed[j as usize])));
+            near_pushed.resize(n, false);
+            for cl in ds.clearances().iter().filter(|cl| cl.offset != Vec3::zeros()) {
+                let v = cl.vertex as usize;
+                pushed[v] = true;
+                near_pushed[v] = true;
+                tess.neighbors(v).iter().for_each(|&j| near_pushed[j as usize] = true);
+            }
             for d in 0..n {
                 if pushed[d] {
                     c.skipped_positions += 1;
