@@ -76,6 +76,16 @@ pub(crate) fn fan_list(tess: &Tessellation) -> Vec<u32> {
     fans
 }
 
+/// `h_normal_m` (the height at which the displaced mesh's normal takes over, m) must be
+/// a positive length; `stage` names the caller in the error.
+pub(crate) fn check_h_normal(stage: &str, h_normal_m: f32) -> Result<(), GpuError> {
+    if h_normal_m.is_finite() && h_normal_m > 0.0 {
+        Ok(())
+    } else {
+        Err(GpuError::Mismatch(format!("{stage}: h_normal_m = {h_normal_m} must be a positive length")))
+    }
+}
+
 /// M13 on the GPU: shading normals (`shade.wgsl`); CPU twin:
 /// [`nuno_shaders::cpu::shade`].
 #[derive(Debug)]
@@ -93,9 +103,7 @@ impl ShadeKernel {
     ///
     /// A convenience for tests and tools; the per-frame pipeline keeps its buffers.
     pub fn run(&self, ctx: &GpuContext, inputs: &ShadeInputs, h_normal_m: f32) -> Result<Vec<GpuVec4>, GpuError> {
-        if !(h_normal_m.is_finite() && h_normal_m > 0.0) {
-            return Err(GpuError::Mismatch(format!("shade: h_normal_m = {h_normal_m} must be a positive length")));
-        }
+        check_h_normal("shade", h_normal_m)?;
         let n = inputs.n_vertices();
         if n == 0 {
             return Ok(Vec::new());

@@ -32,9 +32,7 @@ impl GpuSurface {
     /// The kernels and buffers for `tess`, blending normals fully at `h_normal_m`
     /// (`nuno_wrinkle::WrinkleParams::h_normal_m`).
     pub fn new(ctx: &GpuContext, tess: &Tessellation, h_normal_m: f32) -> Result<GpuSurface, GpuError> {
-        if !(h_normal_m.is_finite() && h_normal_m > 0.0) {
-            return Err(GpuError::Mismatch(format!("surface: h_normal_m = {h_normal_m} must be a positive length")));
-        }
+        shade::check_h_normal("surface", h_normal_m)?;
         let n = tess.n_detail();
         if n == 0 || tess.triangles().is_empty() {
             return Err(GpuError::Mismatch("surface: the tessellation has no detail triangles".into()));
