@@ -6,7 +6,7 @@
 //!
 //! | command | what it does |
 //! |---|---|
-//! | `ci` | `tidy`, `cargo fmt --check`, then `cargo test --workspace` (what `.ci/run` runs) |
+//! | `ci` | `tidy`, `cargo fmt --check`, `cargo test --workspace` (doctests included), then `cargo doc` with warnings as errors (what `.ci/run` runs) |
 //! | `tidy` | checks the crate dependency rules over `cargo metadata` |
 //! | `stability [--quick]` | the integrator × dt × stiffness × particles sweep → `docs/stability/` |
 //! | `bench [ARGS]` | criterion benches (`cargo bench --workspace`) |
@@ -50,7 +50,12 @@ fn main() -> anyhow::Result<()> {
             run(fmt)?;
             let mut test = cargo();
             test.args(["test", "--workspace", "--no-fail-fast"]);
-            run(test)
+            run(test)?;
+            // The API docs, whose front pages are the crates' usage examples: a broken
+            // intra-doc link fails CI rather than a reader.
+            let mut doc = cargo();
+            doc.args(["doc", "--workspace", "--no-deps"]).env("RUSTDOCFLAGS", "-D warnings");
+            run(doc)
         }
         Some("tidy") => tidy::check(),
         Some("assets") => assets::run(),

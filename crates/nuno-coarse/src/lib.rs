@@ -42,6 +42,46 @@
 //!
 //! **This crate knows nothing of bodies, time-lines or surfaces**: a caller moves
 //! kinematic particles and resolves collisions through [`StepHook`].
+//!
+//! # Example: a sheet draped over a ball, with this crate alone
+//!
+//! The caller owns the obstacle: its hook pushes particles out after each substep and
+//! reports the contacts, at which the next substep applies friction.
+//!
+//! ```
+//! use nuno_coarse::obstacle::Sphere;
+//! use nuno_coarse::{Cloth, ClothModel, Contact, Material, SimParams, State, StepHook, Vec3};
+//! use nuno_mesh::{Topology, shapes};
+//!
+//! struct Ball(Sphere);
+//!
+//! impl StepHook for Ball {
+//!     fn after_substep(&mut self, _t_s: f64, state: &mut State, contacts: &mut Vec<Contact>) {
+//!         // Keep 5 mm of air between cloth and ball.
+//!         self.0.collide(&mut state.x, &mut state.v, 0.005, contacts);
+//!     }
+//! }
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! // 17 × 17 particles (the paper's scale), a 1 m sheet 0.8 m up.
+//! let sheet = shapes::grid(16, 16, 1.0, 1.0, 0.8);
+//! let model = ClothModel::from_mesh(&sheet, &Topology::new(&sheet)?, &Material::default())?;
+//! let mut cloth = Cloth::new(model, State::at_rest(sheet.positions.clone()), SimParams::default())?;
+//! let ball = Sphere { center: Vec3::new(0.0, 0.4, 0.0), radius_m: 0.3, velocity: Vec3::zeros() };
+//! let mut hook = Ball(ball);
+//! for _ in 0..120 {
+//!     // One 1/60 s frame: RK4 substeps as the stiffest spring needs, each limited
+//!     // in strain and collided through the hook.
+//!     let report = cloth.step(1.0 / 60.0, &mut hook)?;
+//!     assert!(report.max_strain < 0.10);
+//! }
+//! // After 2 s the sheet has fallen onto the ball and hangs around it, none of it inside.
+//! let x = &cloth.state().x;
+//! assert!(x.iter().all(|p| (p - ball.center).norm() > ball.radius_m));
+//! assert!(x.iter().any(|p| p.y < ball.center.y));
+//! # Ok(())
+//! # }
+//! ```
 
 mod cloth;
 mod error;

@@ -15,6 +15,38 @@
 //!
 //! **This crate knows nothing of time, bodies or cloth**: it is geometry and topology
 //! only, so every other nuno crate can depend on it and on nothing sideways.
+//!
+//! # Example: a garment in, a coarse cage out
+//!
+//! Garments come at a few thousand vertices; the method simulates a few hundred.
+//! [`cage::build_cage`] decimates to a target count, keeping boundary loops (hems,
+//! cuffs, waist) and the mapping back to every garment vertex.
+//!
+//! ```
+//! use nuno_mesh::cage::{CageParams, build_cage};
+//! use nuno_mesh::obj::{ObjReadOptions, parse_obj};
+//! use nuno_mesh::{LengthUnit, shapes};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! // A tube of 48 × 24 quads (a sleeve, 1,200 vertices), decimated to about 120.
+//! let sleeve = shapes::tube(48, 24, 0.06, 0.5);
+//! let area: f32 = (0..sleeve.n_faces()).map(|f| sleeve.face_area(f)).sum();
+//! let cage = build_cage(&sleeve, &CageParams { target_vertices: 120, ..CageParams::for_area(area) })?;
+//! let n = cage.mesh.n_vertices() as f32;
+//! assert!((n - 120.0).abs() <= 12.0, "{n} vertices");
+//! // Every garment vertex knows the cage face it rides on (for carrying detail along).
+//! assert_eq!(cage.face_of_vertex.len(), sleeve.n_vertices());
+//!
+//! // OBJ in, with units converted at the boundary (MakeHuman's files are decimetres);
+//! // a bad file is an error naming the file and line, never a panic.
+//! let opts = ObjReadOptions { unit: LengthUnit::Decimetre };
+//! let (quad, _) = parse_obj("v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nf 1 2 3 4\n", "quad.obj".as_ref(), opts)?;
+//! assert_eq!(quad.positions[1].x, 0.1);
+//! let err = parse_obj("v 0 0 0\nf 1 2 3\n", "broken.obj".as_ref(), opts).unwrap_err();
+//! assert!(err.to_string().contains("broken.obj:2"), "{err}");
+//! # Ok(())
+//! # }
+//! ```
 
 pub mod cage;
 mod error;

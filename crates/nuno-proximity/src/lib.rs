@@ -31,6 +31,56 @@
 //! **This crate knows nothing of cloth or skeletons**: it answers geometric questions
 //! about points and a deforming triangle surface with fixed topology. parry3d types
 //! stay inside it (converted at the boundary in `oracle.rs`).
+//!
+//! # Example: points against a moving surface, with this crate alone
+//!
+//! Any closed triangle mesh whose vertices move (a skinned body, here a ball sliding
+//! along x through a ring of points) serves; the cache asks the oracle only on its
+//! first update.
+//!
+//! ```
+//! use nuno_mesh::{Vec3, shapes};
+//! use nuno_proximity::{BodySurface, BodyView, CacheParams, NearestCache, Oracle};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let ball = shapes::uv_sphere(Vec3::zeros(), 0.2, 48, 24);
+//! let surface = BodySurface::new(&ball)?;
+//! let mut oracle = Oracle::new(&surface, &ball.positions)?;
+//! // A ring of points around the ball, some 1 cm outside, some 1 cm inside.
+//! let points: Vec<Vec3> = (0..60)
+//!     .map(|k| {
+//!         let a = k as f32 * std::f32::consts::TAU / 60.0;
+//!         let r = if k % 2 == 0 { 0.21 } else { 0.19 };
+//!         Vec3::new(r * a.cos(), 0.05, r * a.sin())
+//!     })
+//!     .collect();
+//! let mut cache = NearestCache::new(points.len(), CacheParams::default());
+//! for frame in 0..30 {
+//!     // This frame's vertex positions: the ball moves 2 mm a frame.
+//!     let shift = Vec3::new(0.002 * frame as f32, 0.0, 0.0);
+//!     let moved: Vec<Vec3> = ball.positions.iter().map(|p| p + shift).collect();
+//!     let view = BodyView::still(&moved);
+//!     // Once per frame: walk every point's nearest vertex from last frame's.
+//!     cache.update(&surface, &view, &points, &mut oracle, frame);
+//!     cache.refresh(&surface, &view, &points);
+//!     // Checked here against the exact answer (a BVH refitted to the frame).
+//!     oracle.refit(&moved);
+//!     for (i, &p) in points.iter().enumerate() {
+//!         // Per point (per substep in a simulation): closest point, side, normal.
+//!         let c = cache.track(&surface, &view, i, p);
+//!         let exact = oracle.query(p);
+//!         assert_eq!(c.inside, exact.inside, "frame {frame} point {i}");
+//!         // (Distances, not closest points: on a meridian two facets tie.)
+//!         assert!((c.signed_distance.abs() - exact.distance).abs() < 1e-5, "frame {frame} point {i}");
+//!         // A point inside is pushed out along `c.normal` by `-c.signed_distance`.
+//!         assert_eq!(c.signed_distance < 0.0, c.inside);
+//!     }
+//! }
+//! // Seeded once each by the oracle on the first update; after that only walks.
+//! assert_eq!(cache.stats().reseeds, points.len() as u64);
+//! # Ok(())
+//! # }
+//! ```
 
 mod anchor;
 mod cache;

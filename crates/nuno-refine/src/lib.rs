@@ -24,6 +24,63 @@
 //!
 //! **This crate knows nothing of springs, skeletons or wrinkles**: it maps coarse
 //! positions and normals to a detail surface and asks a probe about the body.
+//!
+//! # Example: a smooth surface over a coarse sheet, kept out of a ball
+//!
+//! The body is whatever answers [`BodyProbe`]; here a ball poking 1 cm up through the
+//! middle of a sheet of 8 × 8 coarse quads.
+//!
+//! ```
+//! use nuno_mesh::{Vec3, shapes};
+//! use nuno_refine::{BodyProbe, Penetration, PenetrationParams, PnSurface, ProbeAnswer, ProbeHint, Tessellation};
+//!
+//! struct Ball {
+//!     center: Vec3,
+//!     radius_m: f32,
+//! }
+//!
+//! impl BodyProbe for Ball {
+//!     fn seed(&self, _coarse_vertex: u32) -> u32 {
+//!         0 // no mesh to walk, so no hint to give
+//!     }
+//!     fn probe(&mut self, p: Vec3, _hint: &mut ProbeHint, _fresh: u32) -> ProbeAnswer {
+//!         let d = p - self.center;
+//!         ProbeAnswer { signed_distance: d.norm() - self.radius_m, normal: d.normalize() }
+//!     }
+//! }
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let sheet = shapes::grid(8, 8, 0.8, 0.8, 0.0);
+//! // 6 segments per coarse edge: 36 detail triangles per coarse triangle.
+//! let tess = Tessellation::new(&sheet, Default::default())?;
+//! // Built once, never changed: upload it once.
+//! let indices: &[[u32; 3]] = tess.indices();
+//! assert_eq!(indices.len(), 8 * 8 * 2 * 36);
+//!
+//! // Each frame: coarse positions and normals in, smooth detail surface out.
+//! let (mut normals, mut surface) = (Vec::new(), PnSurface::default());
+//! tess.coarse_normals(&sheet.positions, &mut normals);
+//! tess.evaluate(&sheet.positions, &normals, &mut surface)?;
+//! assert_eq!(surface.positions.len(), tess.n_detail());
+//!
+//! // M8: the least height along each control direction that clears the ball.
+//! let mut ball = Ball { center: Vec3::new(0.0, -0.2, 0.0), radius_m: 0.21 };
+//! let coarse_distance: Vec<f32> =
+//!     sheet.positions.iter().map(|p| (p - ball.center).norm() - ball.radius_m).collect();
+//! let params = PenetrationParams::default();
+//! let mut penetration = Penetration::new(&tess);
+//! let stats = penetration.run(&tess, &surface, &coarse_distance, &mut ball, &params)?;
+//! // Only patches with a corner on the ball were looked into (373 of 2,401 vertices);
+//! // 57 were inside or too close, and rose (by up to 12 mm).
+//! assert!(stats.vertices_tested < stats.vertices / 4);
+//! assert!(stats.vertices_raised > 0 && stats.max_floor_m > 0.01);
+//! for (d, &h) in penetration.floor().iter().enumerate() {
+//!     let p = surface.positions[d] + h * surface.normals[d];
+//!     assert!((p - ball.center).norm() >= ball.radius_m + params.margin_m - 1e-4, "vertex {d}");
+//! }
+//! # Ok(())
+//! # }
+//! ```
 
 mod penetration;
 mod pn;

@@ -43,6 +43,60 @@
 //! **This crate knows nothing of springs, bodies or GPUs**: it reads compression
 //! tensors per coarse vertex, a PN surface and height floors, and writes heights,
 //! positions and normals.
+//!
+//! # Example: a squeezed strip wrinkles back to its length
+//!
+//! With `nuno-refine` for the PN surface and any cloth model for the stress (here a
+//! uniform squeeze along the strip, as `nuno_coarse::ClothModel::compression_tensors`
+//! would report for it):
+//!
+//! ```
+//! use nuno_mesh::{Vec3, shapes};
+//! use nuno_refine::{PnSurface, Tessellation};
+//! use nuno_wrinkle::{WrinkleParams, Wrinkles};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! // A 0.4 × 0.1 m strip of 8 × 2 coarse quads; 6 segments per coarse edge.
+//! let rest = shapes::grid(8, 2, 0.4, 0.1, 0.0);
+//! let tess = Tessellation::new(&rest, Default::default())?;
+//! let (mut normals, mut surface) = (Vec::new(), PnSurface::default());
+//! tess.coarse_normals(&rest.positions, &mut normals);
+//! tess.evaluate(&rest.positions, &normals, &mut surface)?;
+//! // Rest lengths come from the rest surface.
+//! let mut wrinkles = Wrinkles::new(&tess, &surface)?;
+//!
+//! // The coarse cloth squeezed to 80% of its length: the smooth surface is 20% short.
+//! let squeezed: Vec<Vec3> = rest.positions.iter().map(|p| Vec3::new(0.8 * p.x, p.y, p.z)).collect();
+//! tess.coarse_normals(&squeezed, &mut normals);
+//! tess.evaluate(&squeezed, &normals, &mut surface)?;
+//! // Compression stress per coarse vertex (N/m; xx, yy, zz, xy, xz, yz): along x.
+//! let stress = vec![[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]; tess.n_coarse()];
+//! let params = WrinkleParams::default();
+//! for _ in 0..240 {
+//!     // One frame of 1/60 s; no body, so no penetration floors.
+//!     wrinkles.step(&tess, &surface, &stress, &[], 1.0 / 60.0, &params)?;
+//! }
+//! wrinkles.shade(&tess, &surface, &params);
+//!
+//! // Heights rose between the particles (which stay at h = 0) …
+//! assert!(wrinkles.heights()[..tess.n_coarse()].iter().all(|&h| h == 0.0));
+//! assert!(wrinkles.heights().iter().any(|&h| h > 0.005));
+//! // … and gave back most of the length the squeeze took along the strip: the coarse
+//! // edges along x are within 5% of their rest length (0.8% short here), from 20%.
+//! let along_x = |e: usize| {
+//!     let [a, b] = tess.edges()[e];
+//!     (rest.positions[a as usize] - rest.positions[b as usize]).x.abs() > 0.01
+//! };
+//! let (missing, length): (f32, f32) = (0..tess.edges().len())
+//!     .filter(|&e| along_x(e))
+//!     .map(|e| (wrinkles.edge_deficits()[e], wrinkles.edge_rest_lengths()[e]))
+//!     .fold((0.0, 0.0), |(m, l), (d, r)| (m + d, l + r));
+//! assert!(missing < 0.05 * length, "{:.1}% short", 100.0 * missing / length);
+//! // Positions and shading normals of the displaced surface, for the renderer.
+//! assert_eq!(wrinkles.positions().len(), wrinkles.normals().len());
+//! # Ok(())
+//! # }
+//! ```
 
 mod wrinkle;
 

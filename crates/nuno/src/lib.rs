@@ -13,6 +13,70 @@
 //! Every stage runs inside a `tracing` span named `nuno_stage` (field `stage`) and is
 //! timed into a [`FrameStats`], so the per-stage table (like the paper's Table 1) comes
 //! from the code users run. [`demo`] holds the embedded scenes that need no data files.
+//!
+//! # Quick start
+//!
+//! A garment on a moving body, stepped at 60 frames a second; each frame hands back
+//! the wrinkled detail surface (positions, shading normals and a fixed index buffer,
+//! ready for a vertex buffer) and the per-stage times. This one runs on the embedded
+//! body, skirt and swaying motion, so it needs no files:
+//!
+//! ```
+//! use nuno::{GarmentSpec, MotionSource, Scene, SceneParams, Stage};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let body = nuno::assets::default_body()?;
+//! let sway = nuno::motion::sway(&body)?;
+//! let skirt = nuno::assets::default_garment()?;
+//! let mut scene = Scene::new(
+//!     body,
+//!     MotionSource::Direct(sway),
+//!     vec![GarmentSpec::new("skirt", skirt)],
+//!     SceneParams::default(),
+//! )?;
+//! // The index buffer is built once and never changes: upload it once.
+//! let indices: Vec<[u32; 3]> = scene.garments()[0].detail_surface().expect("a surface").indices().to_vec();
+//! for _ in 0..3 {
+//!     let stats = scene.step(1.0 / 60.0)?;
+//!     let surface = scene.garments()[0].detail_surface().expect("a surface");
+//!     let (positions, normals) = (surface.positions(), surface.normals());
+//!     assert_eq!(positions.len(), normals.len());
+//!     assert!(indices.iter().flatten().all(|&i| (i as usize) < positions.len()));
+//!     assert!(positions.iter().all(|p| p.iter().all(|c| c.is_finite())));
+//!     // Seconds spent in each stage of this frame (like the paper's Table 1).
+//!     assert!(stats.stage_s(Stage::Wrinkle) > 0.0);
+//! }
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! Real data goes in the same way: a body from a glTF file or an MPFB folder, a BVH
+//! clip retargeted onto it, garments from OBJ files fitted to the body's rest pose.
+//! Several garments (say a blouse and pants) each get their own coarse model.
+//!
+//! ```no_run
+//! use nuno::body::bvh::Bvh;
+//! use nuno::mesh::LengthUnit;
+//! use nuno::mesh::obj::{ObjReadOptions, read_obj};
+//! use nuno::{GarmentSpec, MotionSource, Scene, SceneParams};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let body = nuno::assets::load_body("body.glb")?; // or "default", or an MPFB folder
+//! let clip = Bvh::read("02_01.bvh".as_ref())?.to_clip(Default::default())?;
+//! // MakeHuman garments are in decimetres (`LengthUnit` converts at the boundary).
+//! let unit = ObjReadOptions { unit: LengthUnit::Decimetre };
+//! let (pants, _) = read_obj("pants.obj".as_ref(), unit)?;
+//! let (blouse, _) = read_obj("blouse.obj".as_ref(), unit)?;
+//! let garments = vec![GarmentSpec::new("pants", pants), GarmentSpec::new("blouse", blouse)];
+//! let mut scene = Scene::new(body, MotionSource::Retargeted(clip, Default::default()), garments, SceneParams::default())?;
+//! let mut table = nuno::StageTable::default();
+//! for _ in 0..600 {
+//!     table.push(&scene.step(1.0 / 60.0)?);
+//! }
+//! println!("{table}"); // mean and max milliseconds per stage
+//! # Ok(())
+//! # }
+//! ```
 
 pub mod assets;
 mod attach;

@@ -66,7 +66,7 @@ const ATTACH_BAND_M: f32 = 0.06;
 /// Which particles hang on the body (follow their body point exactly).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum Attachment {
-    /// The top band ([`ATTACH_BAND_M`], 6 cm) of the highest boundary loop of the cage,
+    /// The top band (6 cm) of the highest boundary loop of the cage,
     /// if the loop lies on the body at rest (mean distance under 2.5 cm): the
     /// waistband of a skirt or pants, a blouse's neck.
     #[default]
