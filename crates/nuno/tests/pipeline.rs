@@ -267,8 +267,11 @@ fn garments_ride_real_motion() {
         let o = run(clip, garment, seconds);
         let agree = 100.0 * o.cache_agree.0 as f64 / o.cache_agree.1.max(1) as f64;
         let agree_left = 100.0 * o.cache_agree_left.0 as f64 / o.cache_agree_left.1.max(1) as f64;
+        // Where two body points are equally near (within 1 mm of distance), the oracle's
+        // is one of them and the cache's may be the other: counted apart.
+        let agree_or_tie = 100.0 * (o.cache_agree.0 + o.cache_ties) as f64 / o.cache_agree.1.max(1) as f64;
         let line = format!(
-            "{clip} {garment}: {} frames; deepest {:.1} mm ({} frames deeper than 2 mm); peak strain {:.1}% ({} frames over 10%, {} flagged overstretched past 50%); attached within {:.2} mm; {:.1} extra pushes per frame; cache closest point within 5 mm of the oracle's for {agree:.2}% of {} near-body queries ({} of the misses equally near, within 1 mm), {agree_left:.2}% as the substeps left it; {:.1} ms/frame (test build, with the oracle checks)",
+            "{clip} {garment}: {} frames; deepest {:.1} mm ({} frames deeper than 2 mm); peak strain {:.1}% ({} frames over 10%, {} flagged overstretched past 50%); attached within {:.2} mm; {:.1} extra pushes per frame; cache closest point within 5 mm of the oracle's for {agree:.2}% of {} near-body queries ({} of the misses equally near, within 1 mm: {agree_or_tie:.2}% counting them), {agree_left:.2}% as the substeps left it; {:.1} ms/frame (test build, with the oracle checks)",
             o.frames,
             o.worst_depth_mm,
             o.frames_deeper_2mm,
