@@ -10,6 +10,7 @@
 //! | `tidy` | checks the crate dependency rules over `cargo metadata` |
 //! | `stability [--quick]` | the integrator × dt × stiffness × particles sweep → `docs/stability/` |
 //! | `bench [ARGS]` | criterion benches (`cargo bench --workspace`) |
+//! | `resolution [--runs N]` | cage density × tessellation level against accuracy and speed on real motion → `docs/resolution/` |
 //! | `golden [--bless]` | runs the golden tests; `--bless` rewrites the goldens, deliberately |
 //! | `gpu [ARGS]` | GPU against CPU: `nuno gpu-check` (the surface stage's PN evaluation, eq. 2 and shading normals on the GPU beside the CPU pipeline, frame by frame) |
 //! | `assets` | rebuilds the committed default body from PyPI `anny==0.6.2` (needs pip and network) |
@@ -71,6 +72,12 @@ fn main() -> anyhow::Result<()> {
             c.args(&rest);
             run(c)
         }
+        Some("resolution") => {
+            let mut c = cargo();
+            c.args(["run", "--release", "-p", "nuno-eval", "--", "resolution", "--out", "docs/resolution"]);
+            c.args(&rest);
+            run(c)
+        }
         Some("bench") => {
             let mut c = cargo();
             c.args(["bench", "--workspace"]);
@@ -94,7 +101,7 @@ fn main() -> anyhow::Result<()> {
         }
         other => {
             eprintln!(
-                "usage: cargo xtask <ci | tidy | stability [--quick] | spread [--runs N] | bench [ARGS] | golden [--bless] | gpu [ARGS] | assets>{}",
+                "usage: cargo xtask <ci | tidy | stability [--quick] | spread [--runs N] | resolution [--runs N] | bench [ARGS] | golden [--bless] | gpu [ARGS] | assets>{}",
                 other.map(|o| format!(" (unknown: {o})")).unwrap_or_default()
             );
             std::process::exit(2)

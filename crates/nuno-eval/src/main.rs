@@ -2,6 +2,7 @@
 //! speed/accuracy runs). It is a binary so that sweeps run optimised while xtask itself
 //! stays a tiny debug build.
 
+mod resolution;
 mod spread;
 mod stability;
 mod surface;
@@ -52,6 +53,20 @@ enum Command {
         #[arg(long, default_value_t = 0.25)]
         offset_ms: f64,
     },
+    /// How much model a scene needs: cage density and tessellation level against
+    /// accuracy and speed, for the long skirt and the pants on CMU 02_01 (needs the
+    /// shared data).
+    Resolution {
+        /// Output folder (`resolution.csv`, `resolution.md`).
+        #[arg(long, default_value = "docs/resolution")]
+        out: PathBuf,
+        /// Seconds of the clip after the blend-in.
+        #[arg(long, default_value_t = 2.0)]
+        seconds: f64,
+        /// Runs per cage density (medians are reported).
+        #[arg(long, default_value_t = 3)]
+        runs: usize,
+    },
 }
 
 /// A file of the shared real data: under `$NUNO_DATA`, else `../shared/data` beside the
@@ -68,5 +83,6 @@ fn main() -> anyhow::Result<()> {
         Command::Stability { out, quick } => stability::run(&out, quick),
         Command::Surface { out, seconds } => surface::run(&out, seconds),
         Command::Spread { out, runs, offset_ms } => spread::run(&out, runs, offset_ms),
+        Command::Resolution { out, seconds, runs } => resolution::run(&out, seconds, runs),
     }
 }

@@ -256,6 +256,30 @@ impl GarmentSurface {
         &self.params
     }
 
+    /// The length check of issue 5 on this frame's surface: of the coarse edges (quad
+    /// diagonals aside) whose PN arc, the surface before wrinkles, is at least
+    /// `compressed` shorter than the cloth's rest length (a share: 0.03), how many the
+    /// wrinkled surface brings back to within `tolerance` of it (0.05); returns
+    /// (within, compressed). Wrinkles exist to give back the length compression took
+    /// (M10), and this says how well they did. Allocates a little; for evaluation.
+    pub fn compressed_edge_lengths(&self, compressed: f32, tolerance: f32) -> (usize, usize) {
+        let (rest, base, pos) = (self.wrinkles.edge_rest_lengths(), &self.pn.positions, self.positions());
+        let arc = |chain: &[u32], p: &[Vec3]| -> f32 {
+            chain.windows(2).map(|w| (p[w[1] as usize] - p[w[0] as usize]).norm()).sum()
+        };
+        let mut chain = Vec::new();
+        let (mut within, mut total) = (0, 0);
+        for e in (0..self.tess.edges().len()).filter(|&e| !self.tess.is_diagonal(e)) {
+            self.tess.edge_chain(e, &mut chain);
+            if arc(&chain, base) > (1.0 - compressed) * rest[e] {
+                continue;
+            }
+            total += 1;
+            within += usize::from((arc(&chain, pos) - rest[e]).abs() <= tolerance * rest[e]);
+        }
+        (within, total)
+    }
+
     /// This frame's detail surface as a triangle mesh (allocates; for export).
     pub fn detail_mesh(&self) -> PolyMesh {
         PolyMesh::new(self.positions().to_vec(), self.indices().iter().map(|&t| Face::Tri(t)).collect())

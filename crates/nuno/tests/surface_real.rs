@@ -48,7 +48,6 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
     let mut o = Outcome { frames, ..Default::default() };
     let mut last_normals: Vec<Vec3> = Vec::new();
     let mut last_coarse: Vec<Vec3> = Vec::new();
-    let mut chain = Vec::new();
     for f in 0..frames {
         scene.step(1.0 / 60.0).unwrap_or_else(|e| panic!("{clip} {garment} frame {f}: {e}"));
         let gm = &scene.garments()[0];
@@ -68,23 +67,9 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         // wrinkles) is 3% or more under the rest arc; the wrinkled surface should bring
         // it back within 5%.
         let x = gm.positions().to_vec();
-        let rest = ds.wrinkles().edge_rest_lengths();
-        let base = &ds.pn().positions;
-        let arc = |chain: &[u32], p: &[Vec3]| -> f32 {
-            chain.windows(2).map(|w| (p[w[1] as usize] - p[w[0] as usize]).norm()).sum()
-        };
-        for e in 0..tess.edges().len() {
-            if tess.is_diagonal(e) {
-                continue;
-            }
-            tess.edge_chain(e, &mut chain);
-            if arc(&chain, base) > 0.97 * rest[e] {
-                continue;
-            }
-            let len = arc(&chain, &pos);
-            o.compressed_edges += 1;
-            o.compressed_within_5pct += usize::from((len - rest[e]).abs() <= 0.05 * rest[e]);
-        }
+        let (within, compressed) = ds.compressed_edge_lengths(0.03, 0.05);
+        o.compressed_edges += compressed;
+        o.compressed_within_5pct += within;
         // Flicker where the coarse cloth is still (corners moved < 1 mm this frame).
         if !last_normals.is_empty() {
             for (t, tri) in tess.triangles().iter().enumerate() {
