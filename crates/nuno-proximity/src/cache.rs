@@ -6,6 +6,10 @@ use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 /// default body's longest edges near the joints are ~4 cm when skinned.
 const ALTERNATE_EDGE_M: f32 = 0.05;
 
+/// How far from a point's nearest vertex a vertex must be to stand for another body
+/// part (m): three body edges, beyond the one-ring and the second ring's hint.
+const OTHER_PART_APART_M: f32 = 0.03;
+
 /// How a point's side of the body is decided.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum InsideTest {
@@ -52,6 +56,17 @@ pub struct CacheParams {
     /// (~1 cm) farther than the surface. 0 (or anything not above it) turns the grid
     /// off, leaving the landmark restarts alone.
     pub exact_within_m: f32,
+    /// Points outside within [`CacheParams::exact_within_m`] also keep a third
+    /// hypothesis: the nearest vertex of another body part (more than 3 cm from the
+    /// nearest vertex) within this distance (m), found in the same grid on a rotating
+    /// share of the refreshes and walked on every track. Default 0.04: what a thigh
+    /// sweeps in a frame of a stride (1–2 cm) and the collision margin. Where one part
+    /// sweeps over cloth resting on another within a frame (the thighs at the crotch,
+    /// the arm against the torso), the walks from the first part cannot reach the
+    /// second: measured over seven runs of the blouse on CMU 02_01, frames with a
+    /// particle deeper than 2 mm 12 / 14 / 20 → 5 / 7 / 12 (min / median / max). 0 turns
+    /// it off.
+    pub other_part_within_m: f32,
 }
 
 impl Default for CacheParams {
@@ -64,6 +79,7 @@ impl Default for CacheParams {
             refresh_period: 4,
             verify_beyond_m: 0.02,
             exact_within_m: 0.06,
+            other_part_within_m: 0.04,
         }
     }
 }
@@ -116,6 +132,9 @@ pub struct Contact {
 pub struct NearestCache {
     nearest: Vec<u32>,
     alternate: Vec<u32>,
+    /// Per point, a vertex on another body part near it (`u32::MAX`: none), walked on
+    /// every track as a third hypothesis ([`CacheParams::other_part_within_m`]).
+    other: Vec<u32>,
     /// Per point, a triangle beyond its nearest vertex's one-ring that was nearer to
     /// it at the last refresh (`u32::MAX`: none).
     hint: Vec<u32>,
@@ -141,6 +160,7 @@ impl NearestCache {
         NearestCache {
             nearest: vec![0; n_points],
             alternate: vec![0; n_points],
+            other: vec![u32::MAX; n_points],
             hint: vec![u32::MAX; n_points],
             inside: vec![false; n_points],
             last_distance: vec![0.0; n_points],
@@ -225,6 +245,7 @@ impl NearestCache {
             self.point_neighbors = no_neighbors(points.len());
             self.nearest.resize(points.len(), 0);
             self.alternate.resize(points.len(), 0);
+            self.other.resize(points.len(), u32::MAX);
             self.hint.resize(points.len(), u32::MAX);
             self.inside.resize(points.len(), false);
             self.last_distance.resize(points.len(), 0.0);
@@ -331,6 +352,9 @@ impl NearestCache {
                     self.nearest[i] = v;
                     self.last_distance[i] = d2.sqrt();
                 }
+                if self.params.other_part_within_m > 0.0 && i % period == phase {
+                    self.other_part(surface, view, i, p);
+                }
                 continue;
             }
             // Every frame for points at a suspicious distance; beyond 10 cm nothing of the
@@ -375,6 +399,26 @@ impl NearestCache {
             } else {
                 u32::MAX
             };
+        }
+    }
+
+    /// Point `i`'s third hypothesis ([`CacheParams::other_part_within_m`]): the grid's
+    /// nearest vertex more than [`OTHER_PART_APART_M`] from the point's nearest vertex,
+    /// walked downhill towards the point; its end, unless the walk came back to the
+    /// nearest vertex (the same part). One found before is kept until its walk meets
+    /// another hypothesis ([`NearestCache::track`]).
+    fn other_part(&mut self, surface: &BodySurface, view: &BodyView<'_>, i: usize, p: Vec3) {
+        let v = self.nearest[i];
+        let at = view.position(v);
+        let apart2 = OTHER_PART_APART_M * OTHER_PART_APART_M;
+        let reach = self.params.other_part_within_m;
+        let Some((w, _)) = self.grid.nearest_within_where(p, reach * reach, |_, q| (q - at).norm_squared() > apart2)
+        else {
+            return;
+        };
+        let (end, _) = self.counted_walk(surface, view, p, w);
+        if end != v {
+            self.other[i] = end;
         }
     }
 
@@ -468,6 +512,12 @@ impl NearestCache {
         self.stats.queries += 1;
         self.nearest[i] = v;
         self.last_distance[i] = d2.sqrt();
+        // The third hypothesis follows its part; it ends where it meets the others.
+        let o = self.other[i];
+        if o != u32::MAX {
+            let (end, _) = self.counted_walk(surface, view, p, o);
+            self.other[i] = if end == v || end == self.alternate[i] { u32::MAX } else { end };
+        }
         let c = self.query(surface, view, i, p);
         self.inside[i] = c.inside;
         c
@@ -488,7 +538,11 @@ impl NearestCache {
     /// `tests/oracle_agreement.rs` inside.)
     pub fn query(&self, surface: &BodySurface, view: &BodyView<'_>, i: usize, p: Vec3) -> Contact {
         let hint = self.hint.get(i).copied().unwrap_or(u32::MAX);
-        nearer_of(surface, view, p, self.nearest[i], self.alternate[i], hint, self.params.inside_test)
+        let c = nearer_of(surface, view, p, self.nearest[i], self.alternate[i], hint, self.params.inside_test);
+        match self.other.get(i) {
+            Some(&b) if b != u32::MAX => or_nearer_around(surface, view, p, c, b, self.params.inside_test),
+            _ => c,
+        }
     }
 }
 

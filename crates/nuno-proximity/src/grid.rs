@@ -87,6 +87,17 @@ impl VertexGrid {
     /// The vertex nearest to `p` among those strictly nearer than `sqrt(within2)`, with
     /// its squared distance; `None` if there is none (or the grid is empty).
     pub fn nearest_within(&self, p: Vec3, within2: f32) -> Option<(u32, f32)> {
+        self.nearest_within_where(p, within2, |_, _| true)
+    }
+
+    /// [`VertexGrid::nearest_within`] among the vertices `keep(vertex, position)`
+    /// accepts.
+    pub fn nearest_within_where(
+        &self,
+        p: Vec3,
+        within2: f32,
+        mut keep: impl FnMut(u32, Vec3) -> bool,
+    ) -> Option<(u32, f32)> {
         let n_buckets = self.start.len().checked_sub(1)?;
         if n_buckets == 0 || self.items.is_empty() || !(within2 > 0.0) || !within2.is_finite() {
             return None;
@@ -119,7 +130,7 @@ impl VertexGrid {
                     let (s, e) = (self.start[b] as usize, self.start[b + 1] as usize);
                     for (k, q) in self.item_positions[s..e].iter().enumerate() {
                         let d2 = (q - p).norm_squared();
-                        if d2 < best2 {
+                        if d2 < best2 && keep(self.items[s + k], *q) {
                             best2 = d2;
                             best = Some((self.items[s + k], d2));
                         }

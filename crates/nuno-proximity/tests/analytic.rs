@@ -266,3 +266,52 @@ fn the_refresh_finds_the_nearer_of_two_limbs_no_walk_reaches() {
         }
     }
 }
+
+#[test]
+fn a_part_that_sweeps_over_the_point_within_a_frame_is_tracked() {
+    // Two balls, like thighs: the point rests 5 mm off ball A; ball B is 3 cm away at
+    // the frame's refresh, then sweeps in over the substeps until the point is 3 mm
+    // inside it (B's surface nearer than A's). Walks from A's vertices cannot reach B.
+    let ball = |x: f32| uv_sphere(Vec3::new(x, 0.0, 0.0), 0.08, 48, 24);
+    let a = ball(-0.1);
+    let n_a = a.positions.len();
+    let legs_at = |bx: f32| {
+        let mut m = a.clone();
+        let b = ball(bx);
+        m.positions.extend(&b.positions);
+        m.faces.extend(b.faces.iter().map(|f| match f {
+            Face::Tri(v) => Face::Tri(v.map(|x| x + n_a as u32)),
+            Face::Quad(v) => Face::Quad(v.map(|x| x + n_a as u32)),
+        }));
+        m
+    };
+    let start = legs_at(0.095);
+    let surface = BodySurface::new(&start).expect("two closed balls");
+    let points = [Vec3::new(-0.015, 0.0, 0.0)];
+    for other_part_within_m in [0.0, CacheParams::default().other_part_within_m] {
+        let params = CacheParams { refresh_period: 1, other_part_within_m, ..Default::default() };
+        let mut cache = NearestCache::new(points.len(), params);
+        let mut oracle = Oracle::new(&surface, &start.positions).expect("oracle");
+        let view = BodyView::still(&start.positions);
+        cache.update(&surface, &view, &points, &mut oracle, 0);
+        cache.refresh(&surface, &view, &points);
+        assert!((cache.nearest()[0] as usize) < n_a, "ball A is nearer at the refresh");
+        // Eight substeps: B's centre 0.095 → 0.062 m (its surface from 3 cm beyond the
+        // point to 3 mm past it).
+        let mut c = cache.track(&surface, &view, 0, points[0]);
+        let mut end = start.positions.clone();
+        for k in 1..=8 {
+            end = legs_at(0.095 - 0.033 * k as f32 / 8.0).positions;
+            c = cache.track(&surface, &BodyView::still(&end), 0, points[0]);
+        }
+        oracle.refit(&end);
+        let truth = oracle.query(points[0]);
+        assert!(truth.inside && (truth.distance - 0.003).abs() < 1e-3, "{truth:?}");
+        if other_part_within_m == 0.0 {
+            assert!(!c.inside, "without the third hypothesis the walks stay on ball A: {c:?}");
+        } else {
+            assert!(c.inside, "{c:?}");
+            assert!((-c.signed_distance - truth.distance).abs() < 1e-4, "{c:?} vs {truth:?}");
+        }
+    }
+}
