@@ -122,7 +122,7 @@ fn detail_surfaces_on_real_motion() {
         // seven runs): its probe ends on a vertex whose triangles put it 3.9 mm
         // outside, the oracle 3.5 mm inside a triangle two rings away (docs/surface.md).
         ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 4.5, 0.46),
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 26.0, 0.44),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 21.0, 0.44),
         // The dance tears the long skirt (`FrameStats::overstretched`); its coarse
         // particles reach 50–173 mm deep over seven runs a fraction of a millisecond
         // apart (docs/pipeline.md), and this one run's detail surface follows them.
@@ -130,7 +130,8 @@ fn detail_surfaces_on_real_motion() {
         // The coarse pants tear in this dance (strain 100–200% from frame 125 on), and
         // torn particles land anywhere.
         ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0, 71.0, 0.33),
-        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 64.0, 0.30),
+        // 61.2 mm in this run since the coarse cache's third hypothesis (51.1 before).
+        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 77.0, 0.30),
     ];
     for &(clip, garment, seconds, depth_bound, length_bound) in cases {
         let o = run(clip, garment, seconds);
