@@ -128,7 +128,8 @@ fn row(garment: &str, setting: &str, runs: &[Run]) -> (String, String) {
         format!("{:.1}", m(&|r| pct(r.length_within_5pct))),
     ];
     let md = format!("| {name} | {setting} | {} | {failed} |", cells.join(" | "));
-    let csv = format!("{name},{setting},{},{failed}", cells.join(","));
+    // The setting holds a comma: quoted.
+    let csv = format!("{name},\"{setting}\",{},{failed}", cells.join(","));
     (md, csv)
 }
 
