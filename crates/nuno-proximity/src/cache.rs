@@ -10,6 +10,10 @@ const ALTERNATE_EDGE_M: f32 = 0.05;
 /// part (m): three body edges, beyond the one-ring and the second ring's hint.
 const OTHER_PART_APART_M: f32 = 0.03;
 
+/// The largest [`CacheParams::other_part_within_m`] (m): a limb's width. The grid
+/// query's cost grows with the cube of its reach; a larger setting is taken as this.
+const MAX_OTHER_PART_M: f32 = 0.2;
+
 /// How a point's side of the body is decided.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum InsideTest {
@@ -81,6 +85,29 @@ impl Default for CacheParams {
             exact_within_m: 0.06,
             other_part_within_m: 0.04,
         }
+    }
+}
+
+impl CacheParams {
+    /// Checks every field's range (a NaN, a negative distance, a reach far beyond a
+    /// body's scale).
+    pub fn validate(&self) -> Result<(), ProximityError> {
+        let within = |name, value: f32, lo: f32, hi: f32, expected| {
+            if value.is_finite() && (lo..=hi).contains(&value) {
+                Ok(())
+            } else {
+                Err(ProximityError::Parameter { name, value: f64::from(value), expected })
+            }
+        };
+        within("reseed_distance_m", self.reseed_distance_m, 0.0, 10.0, "in [0, 10] m")?;
+        within("reseed_jump_m", self.reseed_jump_m, 0.0, 10.0, "in [0, 10] m")?;
+        within("verify_beyond_m", self.verify_beyond_m, 0.0, 10.0, "in [0, 10] m")?;
+        within("exact_within_m", self.exact_within_m, 0.0, 1.0, "in [0, 1] m")?;
+        within("other_part_within_m", self.other_part_within_m, 0.0, MAX_OTHER_PART_M, "in [0, 0.2] m")?;
+        if self.max_walk_steps == 0 {
+            return Err(ProximityError::Parameter { name: "max_walk_steps", value: 0.0, expected: "at least 1" });
+        }
+        Ok(())
     }
 }
 
@@ -411,7 +438,7 @@ impl NearestCache {
         let v = self.nearest[i];
         let at = view.position(v);
         let apart2 = OTHER_PART_APART_M * OTHER_PART_APART_M;
-        let reach = self.params.other_part_within_m;
+        let reach = self.params.other_part_within_m.min(MAX_OTHER_PART_M);
         let Some((w, _)) = self.grid.nearest_within_where(p, reach * reach, |_, q| (q - at).norm_squared() > apart2)
         else {
             return;

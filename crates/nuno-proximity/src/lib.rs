@@ -110,4 +110,14 @@ pub enum ProximityError {
     /// The body mesh topology is invalid.
     #[error(transparent)]
     Mesh(#[from] nuno_mesh::MeshError),
+    /// A setting out of its range.
+    #[error("cache parameter {name} = {value} must be {expected}")]
+    Parameter {
+        /// The field of [`CacheParams`].
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The range it must be in.
+        expected: &'static str,
+    },
 }

@@ -326,6 +326,7 @@ impl Scene {
         if !(params.blend_in_s.is_finite() && params.blend_in_s >= 0.0) {
             return Err(SceneError::Parameter(format!("blend_in_s = {} must be >= 0", params.blend_in_s)));
         }
+        params.cache.validate()?;
         let surface = BodySurface::new(&body.skin.rest)?;
         let rest_positions = body.skin.rest.positions.clone();
         let mut oracle = Oracle::new(&surface, &rest_positions)?;
