@@ -248,6 +248,12 @@ impl NearestCache {
         &self.nearest
     }
 
+    /// Every point's vertex on another body part near it
+    /// ([`CacheParams::other_part_within_m`]), `u32::MAX` where none.
+    pub fn other_parts(&self) -> &[u32] {
+        &self.other
+    }
+
     /// Forgets every point's nearest vertex: the next update seeds from the oracle.
     pub fn reset(&mut self) {
         self.seeded = false;
@@ -731,7 +737,9 @@ pub fn locate_tracked(
 
 /// `c`, or the contact around vertex `b` if that holds a nearer point (the rule of
 /// [`classify_nearer`]).
-fn or_nearer_around(
+/// `c`, or the answer on the triangles around body vertex `b` where that one's closest
+/// point is nearer (`b` too far to hold a nearer point, or `u32::MAX`: `c`).
+pub fn or_nearer_around(
     surface: &BodySurface,
     view: &BodyView<'_>,
     p: Vec3,

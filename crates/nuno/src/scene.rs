@@ -836,6 +836,7 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
             // The end of the frame, read from one buffer.
             view: BodyView::still(body_cur),
             nearest: g.cache.nearest(),
+            other_parts: g.cache.other_parts(),
             inside_test: params.cache.inside_test,
             body_travel_m: body_travel,
         };

@@ -5,7 +5,10 @@
 
 use nuno_coarse::ClothModel;
 use nuno_mesh::{Face, PolyMesh, Vec3};
-use nuno_proximity::{BodySurface, BodyView, InsideTest, locate_tracked, triangle_normals};
+use nuno_proximity::{
+    BodySurface, BodyView, InsideTest, TRACKED_WALK_STEPS, locate_tracked, or_nearer_around, triangle_normals,
+    walk_from,
+};
 use nuno_refine::{
     BodyProbe, ClearanceStats, Penetration, PenetrationParams, PenetrationStats, PnSurface, ProbeAnswer, ProbeHint,
     Tessellation, TessellationParams,
@@ -66,6 +69,9 @@ pub struct BodyContext<'a> {
     pub view: BodyView<'a>,
     /// Per coarse vertex, its cached nearest body vertex.
     pub nearest: &'a [u32],
+    /// Per coarse vertex, its cached vertex on another body part near it, `u32::MAX`
+    /// where none (`nuno_proximity::NearestCache::other_parts`); empty for none at all.
+    pub other_parts: &'a [u32],
     /// Per coarse vertex, its distance to the body (m, negative inside) or, far from
     /// it, a lower bound: which coarse faces touch the body.
     pub coarse_distance: &'a [f32],
@@ -81,6 +87,9 @@ struct WalkProbe<'a> {
     body: BodyContext<'a>,
     /// This frame's unit normal per triangle of `body.surface`.
     normals: &'a [Vec3],
+    /// Per body vertex that seeds a patch (a coarse particle's nearest), that
+    /// particle's vertex on another body part (`u32::MAX`: none).
+    other_of_seed: &'a [u32],
 }
 
 impl BodyProbe for WalkProbe<'_> {
@@ -92,7 +101,16 @@ impl BodyProbe for WalkProbe<'_> {
         let (surface, view, test) = (self.body.surface, &self.body.view, self.body.inside_test);
         // Both starts: a hint carried over can sit in the wrong basin after the body
         // moved; a fold between two body parts needs both ends' triangles.
-        let c = locate_tracked(surface, view, self.normals, p, [hint.vertex, fresh], hint.triangle, test);
+        let mut c = locate_tracked(surface, view, self.normals, p, [hint.vertex, fresh], hint.triangle, test);
+        // Where the patch's particle has another body part near (the arm over the
+        // torso), its detail points look there too: both walks start on the part the
+        // particle rests on.
+        if let Some(&o) = self.other_of_seed.get(fresh as usize)
+            && o != u32::MAX
+        {
+            let (end, _) = walk_from(surface, view, p, o, TRACKED_WALK_STEPS);
+            c = or_nearer_around(surface, view, p, c, end, test);
+        }
         *hint = ProbeHint { vertex: c.vertex, triangle: c.triangle };
         ProbeAnswer { signed_distance: c.signed_distance, normal: c.normal }
     }
@@ -113,6 +131,8 @@ pub struct GarmentSurface {
     coarse_normals: Vec<Vec3>,
     /// The body's triangle normals this frame, for the probes.
     body_normals: Vec<Vec3>,
+    /// Per body vertex, the other-part vertex of the particle it seeds (this frame).
+    other_of_seed: Vec<u32>,
     stress: Vec<[f32; 6]>,
     last: SurfaceReport,
 }
@@ -140,6 +160,7 @@ impl GarmentSurface {
             params,
             coarse_normals,
             body_normals: Vec::new(),
+            other_of_seed: Vec::new(),
             stress: Vec::new(),
             last: SurfaceReport::default(),
             pn,
@@ -167,7 +188,16 @@ impl GarmentSurface {
         if let Some(body) = body {
             report.penetration = timed(stats, Stage::Penetration, || {
                 triangle_normals(body.surface, &body.view, &mut self.body_normals);
-                let mut probe = WalkProbe { body, normals: &self.body_normals };
+                self.other_of_seed.clear();
+                if !body.other_parts.is_empty() {
+                    self.other_of_seed.resize(body.surface.n_vertices(), u32::MAX);
+                    for (&v, &o) in body.nearest.iter().zip(body.other_parts) {
+                        if let Some(slot) = self.other_of_seed.get_mut(v as usize) {
+                            *slot = o;
+                        }
+                    }
+                }
+                let mut probe = WalkProbe { body, normals: &self.body_normals, other_of_seed: &self.other_of_seed };
                 self.penetration.run(&self.tess, &self.pn, body.coarse_distance, &mut probe, &self.params.penetration)
             })
             .map_err(refine_err)?;
@@ -179,7 +209,7 @@ impl GarmentSurface {
         .map_err(refine_err)?;
         if let Some(body) = body {
             report.clearance = timed(stats, Stage::Penetration, || {
-                let mut probe = WalkProbe { body, normals: &self.body_normals };
+                let mut probe = WalkProbe { body, normals: &self.body_normals, other_of_seed: &self.other_of_seed };
                 let (tess, pn) = (&self.tess, &self.pn);
                 let c =
                     self.penetration.clear(tess, pn, self.wrinkles.heights(), &mut probe, &self.params.penetration)?;
