@@ -103,10 +103,12 @@ impl BodyProbe for WalkProbe<'_> {
         // moved; a fold between two body parts needs both ends' triangles.
         let mut c = locate_tracked(surface, view, self.normals, p, [hint.vertex, fresh], hint.triangle, test);
         // Where the patch's particle has another body part near (the arm over the
-        // torso), its detail points look there too: both walks start on the part the
-        // particle rests on.
+        // torso), its detail points found outside look there too: both walks start on
+        // the part the particle rests on. (Points already found inside are pushed out
+        // as they are; looking for them too measured the same, for more walks.)
         if let Some(&o) = self.other_of_seed.get(fresh as usize)
             && o != u32::MAX
+            && c.signed_distance > 0.0
         {
             let (end, _) = walk_from(surface, view, p, o, TRACKED_WALK_STEPS);
             c = or_nearer_around(surface, view, p, c, end, test);
