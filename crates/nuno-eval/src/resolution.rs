@@ -83,14 +83,11 @@ fn run_once(garment: &str, cage: CageChoice, segments: u32, seconds: f64, start_
         r.deepest_particle_mm = r.deepest_particle_mm.max(1e3 * depth);
         let ds = scene.garments()[0].detail_surface().context("the surface stage is on")?;
         r.detail_vertices = ds.tessellation().n_detail();
-        let pos = ds.positions().to_vec();
         let (within, compressed) = ds.compressed_edge_lengths(0.03, 0.05);
         r.length_within_5pct.0 += within;
         r.length_within_5pct.1 += compressed;
         if f % 4 == 3 {
-            let oracle = scene.region_oracle(0);
-            let deepest =
-                pos.iter().map(|&p| oracle.query(p)).filter(|a| a.inside).map(|a| a.distance).fold(0.0f32, f32::max);
+            let deepest = scene.detail_penetration(0).into_iter().fold(0.0f32, f32::max);
             r.deepest_detail_mm = r.deepest_detail_mm.max(1e3 * deepest);
             r.frames_detail_deeper_2mm.0 += usize::from(deepest > 0.002);
             r.frames_detail_deeper_2mm.1 += 1;

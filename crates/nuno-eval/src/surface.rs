@@ -5,7 +5,6 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Context as _;
 use nuno::body::bvh::Bvh;
 use nuno::mesh::LengthUnit;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
@@ -44,14 +43,9 @@ fn measure(garment: &'static str, params: PenetrationParams, label: String, seco
         probed += r.vertices_tested;
         total += r.vertices;
         if f % 4 == 3 {
-            let pos = scene.garments()[0].detail_surface().context("surface")?.positions().to_vec();
-            let oracle = scene.region_oracle(0);
-            for p in pos {
-                let a = oracle.query(p);
-                if a.inside && a.distance > 0.002 {
-                    missed += 1;
-                    deepest = deepest.max(1e3 * a.distance);
-                }
+            for d in scene.detail_penetration(0).into_iter().filter(|&d| d > 0.002) {
+                missed += 1;
+                deepest = deepest.max(1e3 * d);
             }
             checked += 1;
         }

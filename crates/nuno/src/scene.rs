@@ -421,15 +421,17 @@ impl Scene {
         let epoch = self.epoch;
         let Some(gr) = self.garments.get_mut(g) else { return Vec::new() };
         gr.oracle.ensure(epoch, &self.body_cur);
-        gr.cloth
-            .state()
-            .x
-            .iter()
-            .map(|&p| {
-                let a = gr.oracle.query(p);
-                if a.inside { a.distance } else { 0.0 }
-            })
-            .collect()
+        depths(&gr.oracle, &gr.cloth.state().x)
+    }
+
+    /// The same for each detail vertex of garment `g`'s surface this frame (empty
+    /// without a surface): the measure of the visible cloth.
+    pub fn detail_penetration(&mut self, g: usize) -> Vec<f32> {
+        let epoch = self.epoch;
+        let Some(gr) = self.garments.get_mut(g) else { return Vec::new() };
+        let Some(ds) = gr.detail_surface.as_ref() else { return Vec::new() };
+        gr.oracle.ensure(epoch, &self.body_cur);
+        depths(&gr.oracle, ds.positions())
     }
 
     /// Advances the scene by one frame of `dt_s` seconds.
@@ -944,6 +946,17 @@ impl StepHook for BodyHook<'_> {
         }
         self.collide_s += start.elapsed().as_secs_f64();
     }
+}
+
+/// How deep each point is inside the oracle's surface (m; 0 outside).
+fn depths(oracle: &Oracle, points: &[Vec3]) -> Vec<f32> {
+    points
+        .iter()
+        .map(|&p| {
+            let a = oracle.query(p);
+            if a.inside { a.distance } else { 0.0 }
+        })
+        .collect()
 }
 
 /// Most pushes out of the body per particle and collision pass. A push along the

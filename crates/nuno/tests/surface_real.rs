@@ -54,9 +54,8 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         let ds = gm.detail_surface().expect("surface on by default");
         let tess = ds.tessellation();
         o.detail_vertices = tess.n_detail();
-        let pos = ds.positions().to_vec();
         assert!(
-            pos.iter().chain(ds.normals()).all(|p| p.iter().all(|c| c.is_finite())),
+            ds.positions().iter().chain(ds.normals()).all(|p| p.iter().all(|c| c.is_finite())),
             "{clip} {garment} frame {f}: non-finite detail surface"
         );
         let r = gm.surface_report;
@@ -86,14 +85,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         last_normals = ds.normals().to_vec();
         last_coarse = x;
         if f % 2 == 1 {
-            let oracle = scene.region_oracle(0);
-            let depths: Vec<f32> = pos
-                .iter()
-                .map(|&p| {
-                    let a = oracle.query(p);
-                    if a.inside { a.distance } else { 0.0 }
-                })
-                .collect();
+            let depths = scene.detail_penetration(0);
             let depth = depths.iter().copied().fold(0.0f32, f32::max);
             o.samples_deeper_2mm.0 += depths.iter().filter(|&&d| d > 0.002).count();
             o.samples_deeper_2mm.1 += depths.len();
