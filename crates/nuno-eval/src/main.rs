@@ -78,6 +78,18 @@ fn data(rel: &str) -> PathBuf {
         .join(rel)
 }
 
+/// A CMU clip of the shared data by its id (`02_01`), converted with the default import.
+fn cmu_clip(id: &str) -> anyhow::Result<nuno::body::motion::Clip> {
+    Ok(nuno::body::bvh::Bvh::read(&data(&format!("mocap/cmu-mb/{id}.bvh")))?.to_clip(Default::default())?)
+}
+
+/// A shared MakeHuman garment fitted to the female body, by file name (decimetres).
+fn makehuman_garment(file: &str) -> anyhow::Result<nuno::mesh::PolyMesh> {
+    let path = data(&format!("garments/makehuman-on-female/{file}"));
+    let opts = nuno::mesh::obj::ObjReadOptions { unit: nuno::mesh::LengthUnit::Decimetre };
+    Ok(nuno::mesh::obj::read_obj(&path, opts)?.0)
+}
+
 fn main() -> anyhow::Result<()> {
     match Args::parse().command {
         Command::Stability { out, quick } => stability::run(&out, quick),

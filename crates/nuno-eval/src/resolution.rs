@@ -19,13 +19,10 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::Context as _;
-use nuno::body::bvh::Bvh;
-use nuno::mesh::obj::{ObjReadOptions, read_obj};
-use nuno::mesh::{LengthUnit, PolyMesh};
 use nuno::refine::TessellationParams;
 use nuno::{CageChoice, GarmentSpec, MotionSource, Scene, SceneParams, Stage, SurfaceParams};
 
-use crate::data;
+use crate::{cmu_clip, makehuman_garment};
 
 /// The paper's cage density (vertices per m² of cloth), `CageParams::for_area`.
 const DEFAULT_DENSITY_PER_M2: f32 = 600.0;
@@ -48,14 +45,9 @@ struct Run {
     failed: bool,
 }
 
-fn garment_mesh(garment: &str) -> anyhow::Result<PolyMesh> {
-    let path = data(&format!("garments/makehuman-on-female/{garment}"));
-    Ok(read_obj(&path, ObjReadOptions { unit: LengthUnit::Decimetre })?.0)
-}
-
 fn run_once(garment: &str, cage: CageChoice, segments: u32, seconds: f64, start_s: f64) -> anyhow::Result<Run> {
-    let clip = Bvh::read(&data("mocap/cmu-mb/02_01.bvh"))?.to_clip(Default::default())?;
-    let mut spec = GarmentSpec::new(garment, garment_mesh(garment)?);
+    let clip = cmu_clip("02_01")?;
+    let mut spec = GarmentSpec::new(garment, makehuman_garment(garment)?);
     spec.cage = cage;
     spec.surface = Some(SurfaceParams {
         tessellation: TessellationParams { segments, ..Default::default() },
@@ -147,7 +139,7 @@ pub(crate) fn run(out: &Path, seconds: f64, runs: usize) -> anyhow::Result<()> {
         csv.push('\n');
     };
     for garment in ["helper-skirt_on_female.obj", "pants_on_female.obj"] {
-        let mesh = garment_mesh(garment)?;
+        let mesh = makehuman_garment(garment)?;
         let area: f32 = (0..mesh.n_faces()).map(|f| mesh.face_area(f)).sum();
         // Shares of the default count, up to the garment's own mesh (which no cage
         // can exceed), then the garment itself.

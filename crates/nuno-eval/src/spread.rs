@@ -12,12 +12,9 @@ use std::path::Path;
 
 use anyhow::Context as _;
 
-use nuno::body::bvh::Bvh;
-use nuno::mesh::LengthUnit;
-use nuno::mesh::obj::{ObjReadOptions, read_obj};
 use nuno::{GarmentSpec, MotionSource, Scene, SceneParams};
 
-use crate::data;
+use crate::{cmu_clip, makehuman_garment};
 
 /// The runs of the pipeline test (`testdata/scenes/acceptance_runs.json`): clip id,
 /// garment file, seconds after the blend-in.
@@ -49,11 +46,8 @@ struct Run {
 }
 
 fn run_once(clip: &str, garment: &str, seconds: f64, start_s: f64) -> anyhow::Result<Run> {
-    let c = Bvh::read(&data(&format!("mocap/cmu-mb/{clip}.bvh")))?.to_clip(Default::default())?;
-    let (mesh, _) = read_obj(
-        &data(&format!("garments/makehuman-on-female/{garment}")),
-        ObjReadOptions { unit: LengthUnit::Decimetre },
-    )?;
+    let c = cmu_clip(clip)?;
+    let mesh = makehuman_garment(garment)?;
     let mut spec = GarmentSpec::new(garment, mesh);
     spec.surface = None;
     let params = SceneParams { clip_start_s: start_s, ..SceneParams::default() };

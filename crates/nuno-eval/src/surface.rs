@@ -5,13 +5,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use nuno::body::bvh::Bvh;
-use nuno::mesh::LengthUnit;
-use nuno::mesh::obj::{ObjReadOptions, read_obj};
 use nuno::refine::PenetrationParams;
 use nuno::{GarmentSpec, MotionSource, Scene, SceneParams, Stage, SurfaceParams};
 
-use crate::data;
+use crate::{cmu_clip, makehuman_garment};
 
 /// One setting's measurement.
 struct Row {
@@ -24,10 +21,8 @@ struct Row {
 }
 
 fn measure(garment: &'static str, params: PenetrationParams, label: String, seconds: f64) -> anyhow::Result<Row> {
-    let clip_path = data("mocap/cmu-mb/02_01.bvh");
-    let clip = Bvh::read(&clip_path)?.to_clip(Default::default())?;
-    let gpath = data(&format!("garments/makehuman-on-female/{garment}"));
-    let (mesh, _) = read_obj(&gpath, ObjReadOptions { unit: LengthUnit::Decimetre })?;
+    let clip = cmu_clip("02_01")?;
+    let mesh = makehuman_garment(garment)?;
     let body = nuno::assets::default_body()?;
     let mut spec = GarmentSpec::new(garment, mesh);
     spec.surface = Some(SurfaceParams { penetration: params, ..Default::default() });
