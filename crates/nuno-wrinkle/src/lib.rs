@@ -32,7 +32,15 @@
 //!    on the PN base surface, not the wrinkled one, which would flicker — and on a
 //!    stretched edge between two such faces. None lowers a vertex below its
 //!    penetration floor.
-//! 6. **Shading normals (M13, eqs. 13–14)**: the displaced mesh's normal blended with
+//! 6. **The fold guard (ours, after M12).** Heights move vertices along the PN
+//!    normals, and where those converge (inside a bend, at a crease of the coarse
+//!    cloth) they fold the surface over itself. A detail triangle left with less than
+//!    [`WrinkleParams::min_area_ratio`] of its base area (along the base normal) has its
+//!    corners lowered towards their floors, by the largest common fraction that
+//!    restores it; the neighbours of those lowered are looked at again. On CMU 02_01 it
+//!    takes the pants from 31 folded triangles per frame to 1.3 (docs/surface.md).
+//!    [`folded_triangles`] counts what is left.
+//! 7. **Shading normals (M13, eqs. 13–14)**: the displaced mesh's normal blended with
 //!    the PN normal by `α = min(h / h_normal, 1)`.
 //!
 //! Coarse vertices keep `h = 0` ([`WrinkleParams::pin_coarse`]): the surface passes
@@ -100,7 +108,7 @@
 
 mod wrinkle;
 
-pub use wrinkle::{WrinkleParams, WrinkleStats, Wrinkles, quadratic_form};
+pub use wrinkle::{WrinkleParams, WrinkleStats, Wrinkles, folded_triangles, quadratic_form};
 
 /// Errors of the wrinkle stage: the same kinds as refinement's (a parameter out of
 /// range, a buffer that does not match the tessellation, a non-finite input), so one

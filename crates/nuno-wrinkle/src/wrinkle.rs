@@ -40,6 +40,23 @@ pub struct WrinkleParams {
     /// restore an edge's length (judged on the wrinkled surface, the still compressed
     /// strip kept cycling by 1.2 mm per frame).
     pub deficit_from_compressed: bool,
+    /// The fold guard (ours, after M12): a displaced detail triangle keeps at least this
+    /// fraction of its PN base area, measured along the base triangle's normal, or its
+    /// heights are lowered towards their floors until it does. `None` turns the guard
+    /// off.
+    ///
+    /// Heights move vertices along the PN normals, and where those converge (the
+    /// inside of a bend, a crease of the coarse cloth) a few millimetres fold the
+    /// surface over itself: the triangle turns its back, and a renderer draws a dark
+    /// seam. Measured on CMU 02_01 without the guard (docs/surface.md): 31 triangles
+    /// per frame folded on the pants, 108 on the blouse, 4.5 on the long skirt, in
+    /// patches whose normals spread 20–40° across one detail triangle, with heights of
+    /// 5–15 mm. Default `Some(0.1)`: a tenth keeps a margin from the fold itself, and a
+    /// sliver that thin still shades as the surface around it. Triangles whose floors
+    /// alone leave them thinner (the body pushes them so), or whose base triangle
+    /// already faces against its PN normals (the PN patch folds, not the heights), are
+    /// left as they are.
+    pub min_area_ratio: Option<f32>,
 }
 
 impl Default for WrinkleParams {
@@ -52,6 +69,7 @@ impl Default for WrinkleParams {
             length_passes: 2,
             h_normal_m: 0.004,
             deficit_from_compressed: true,
+            min_area_ratio: Some(0.1),
         }
     }
 }
@@ -68,6 +86,11 @@ impl WrinkleParams {
         }
         if !(self.h_normal_m.is_finite() && self.h_normal_m > 0.0) {
             return bad("h_normal_m", self.h_normal_m, "a height > 0 m");
+        }
+        if let Some(r) = self.min_area_ratio
+            && !(r.is_finite() && (0.0..1.0).contains(&r))
+        {
+            return bad("min_area_ratio", r, "0 <= ratio < 1");
         }
         if self.length_passes > 64 {
             return bad("length_passes", self.length_passes as f32, "at most 64 passes");
@@ -97,6 +120,12 @@ pub struct WrinkleStats {
     pub compressed_edges: usize,
     /// Coarse faces flattened by M12 (all edges stretched).
     pub flattened_faces: usize,
+    /// Detail triangles whose heights the fold guard lowered
+    /// ([`WrinkleParams::min_area_ratio`]; a triangle lowered in two passes counts twice).
+    pub unfolded: usize,
+    /// Detail triangles thinner than the guard's ratio even with every corner at its
+    /// floor (the body's floors fold them: nothing heights can mend), left as they are.
+    pub folded_at_floor: usize,
 }
 
 /// Heights, carried across frames, and the displaced surface.
@@ -121,6 +150,7 @@ pub struct Wrinkles {
     edge_faces: Vec<u8>,
     edge_flat: Vec<u8>,
     base_stretched: Vec<bool>,
+    guard: FoldGuard,
 }
 
 /// The largest height step eq. 11 may propose in one frame (m): 1 m, far beyond any
@@ -202,6 +232,7 @@ impl Wrinkles {
         Ok(Wrinkles {
             edge_flat: vec![0; edge_faces.len()],
             base_stretched: vec![false; edge_faces.len()],
+            guard: FoldGuard::new(tess),
             edge_faces,
             h: vec![0.0; nd],
             positions: rest.positions.clone(),
@@ -521,11 +552,17 @@ impl Wrinkles {
             }
         }
 
-        // Displaced positions.
-        let mut sum_h = 0.0f64;
         for d in 0..nd {
-            let h = self.h[d];
             self.positions[d] = displaced(d, &self.h);
+        }
+        if let Some(ratio) = params.min_area_ratio {
+            let pinned = |d: usize| params.pin_coarse && d < tess.n_coarse();
+            let floors = |d: usize| if pinned(d) { None } else { Some(floor_of(d)) };
+            let surface = Displaced { ps, pn, h: &mut self.h, positions: &mut self.positions };
+            (stats.unfolded, stats.folded_at_floor) = self.guard.run(tess, surface, ratio, floors);
+        }
+        let mut sum_h = 0.0f64;
+        for &h in &self.h {
             stats.max_height_m = stats.max_height_m.max(h);
             if h > 0.0 {
                 stats.raised += 1;
@@ -578,6 +615,180 @@ impl Wrinkles {
             self.normals[d] = (alpha * deform + (1.0 - alpha) * pn[d]).try_normalize(1e-20).unwrap_or(pn[d]);
         }
     }
+}
+
+/// The fold guard ([`WrinkleParams::min_area_ratio`]): the detail triangles each
+/// vertex belongs to, and scratch for the triangles to look at again.
+#[derive(Clone, Debug)]
+struct FoldGuard {
+    /// Triangles of detail vertex `d`: `vertex_tris[offsets[d]..offsets[d + 1]]`.
+    offsets: Vec<u32>,
+    vertex_tris: Vec<u32>,
+    /// Triangles to check in this pass, and the pass that last queued each.
+    queue: Vec<u32>,
+    next: Vec<u32>,
+    queued_in: Vec<u32>,
+}
+
+/// Passes of the fold guard per frame. Lowering a triangle's corners can fold a
+/// neighbour that shares one; the later passes look only at those neighbours. Measured
+/// on the strip squeezed inside a trough 2 cm in radius (`tests/wrinkle_scenes.rs`):
+/// 90 folded triangles without the guard, 4 after one pass, none after two; the third
+/// is margin, and costs nothing where the second found nothing to lower.
+const FOLD_PASSES: u32 = 3;
+
+impl FoldGuard {
+    fn new(tess: &Tessellation) -> FoldGuard {
+        let mut offsets = vec![0u32; tess.n_detail() + 1];
+        for tri in tess.indices() {
+            for &d in tri {
+                offsets[d as usize + 1] += 1;
+            }
+        }
+        for d in 0..tess.n_detail() {
+            offsets[d + 1] += offsets[d];
+        }
+        let mut fill = offsets.clone();
+        let mut vertex_tris = vec![0u32; 3 * tess.indices().len()];
+        for (t, tri) in tess.indices().iter().enumerate() {
+            for &d in tri {
+                vertex_tris[fill[d as usize] as usize] = t as u32;
+                fill[d as usize] += 1;
+            }
+        }
+        // Sized once: a pass queues each triangle at most once.
+        let n = tess.indices().len();
+        FoldGuard {
+            offsets,
+            vertex_tris,
+            queue: Vec::with_capacity(n),
+            next: Vec::with_capacity(n),
+            queued_in: vec![0; n],
+        }
+    }
+
+    /// Lowers heights where a displaced triangle keeps less than `ratio` of its base
+    /// area along the base normal, towards their floors (`floor_of` gives `None` for a
+    /// vertex that does not move), by the largest common fraction that restores it. The
+    /// first pass looks at every triangle, the next ones at the neighbours of those
+    /// lowered. Returns (triangles lowered, triangles of the last pass too thin even at
+    /// their floors, which are left as they are).
+    fn run(
+        &mut self,
+        tess: &Tessellation,
+        mut surface: Displaced<'_>,
+        ratio: f32,
+        floor_of: impl Fn(usize) -> Option<f32>,
+    ) -> (usize, usize) {
+        let tris = tess.indices();
+        let (mut unfolded, mut at_floor) = (0, 0);
+        self.queued_in.fill(0);
+        self.queue.clear();
+        self.queue.extend(0..tris.len() as u32);
+        for pass in 1..=FOLD_PASSES {
+            self.next.clear();
+            at_floor = 0;
+            for &t in &self.queue {
+                let corners = tris[t as usize].map(|d| d as usize);
+                match surface.unfold(corners, ratio, &floor_of) {
+                    Unfold::Upright => continue,
+                    Unfold::AtFloors => {
+                        at_floor += 1;
+                        continue;
+                    }
+                    Unfold::Lowered => unfolded += 1,
+                }
+                // Its neighbours through each corner, once per pass, in index order.
+                for d in corners {
+                    for &n in &self.vertex_tris[self.offsets[d] as usize..self.offsets[d + 1] as usize] {
+                        if n != t && self.queued_in[n as usize] != pass {
+                            self.queued_in[n as usize] = pass;
+                            self.next.push(n);
+                        }
+                    }
+                }
+            }
+            if self.next.is_empty() {
+                break;
+            }
+            self.next.sort_unstable();
+            std::mem::swap(&mut self.queue, &mut self.next);
+        }
+        (unfolded, at_floor)
+    }
+}
+
+/// The displaced surface the fold guard edits: PN positions and normals, heights, and
+/// the displaced positions `ps + h pn` kept in step with the heights.
+struct Displaced<'a> {
+    ps: &'a [Vec3],
+    pn: &'a [Vec3],
+    h: &'a mut [f32],
+    positions: &'a mut [Vec3],
+}
+
+/// What the fold guard did to one triangle.
+enum Unfold {
+    /// Thick enough (or folded on its base already): untouched.
+    Upright,
+    /// Lowered until thick enough.
+    Lowered,
+    /// Too thin even with its corners at their floors: untouched.
+    AtFloors,
+}
+
+impl Displaced<'_> {
+    fn unfold(&mut self, [a, b, c]: [usize; 3], ratio: f32, floor_of: &impl Fn(usize) -> Option<f32>) -> Unfold {
+        let (ps, pn, p) = (self.ps, self.pn, &self.positions);
+        let base = (ps[b] - ps[a]).cross(&(ps[c] - ps[a]));
+        let target = ratio * base.norm_squared();
+        if (p[b] - p[a]).cross(&(p[c] - p[a])).dot(&base) >= target
+            || !(target > 0.0)
+            || base.dot(&(pn[a] + pn[b] + pn[c])) <= 0.0
+        {
+            return Unfold::Upright;
+        }
+        let high = [a, b, c].map(|d| self.h[d]);
+        let low = [a, b, c].map(|d| floor_of(d).map_or(self.h[d], |f| f.min(self.h[d])));
+        let thick = |hs: [f32; 3]| {
+            let [pa, pb, pc] = [(a, hs[0]), (b, hs[1]), (c, hs[2])].map(|(d, h)| ps[d] + h * pn[d]);
+            (pb - pa).cross(&(pc - pa)).dot(&base) >= target
+        };
+        if high == low || !thick(low) {
+            return Unfold::AtFloors;
+        }
+        // Heights on the way down: h(s) = f + s (h − f), from s = 1 (as they are) to 0
+        // (at the floors, thick enough). The area is quadratic in s, so it crosses the
+        // target once between; bisection to a thousandth of the heights' span.
+        let mix = |s: f32| [0, 1, 2].map(|k| low[k] + s * (high[k] - low[k]));
+        let (mut lo, mut hi) = (0.0f32, 1.0f32);
+        for _ in 0..10 {
+            let mid = 0.5 * (lo + hi);
+            if thick(mix(mid)) { lo = mid } else { hi = mid }
+        }
+        for (d, h) in [a, b, c].into_iter().zip(mix(lo)) {
+            self.h[d] = h;
+            self.positions[d] = ps[d] + h * pn[d];
+        }
+        Unfold::Lowered
+    }
+}
+
+/// Detail triangles of `positions` folded over their PN base: displaced area along the
+/// base triangle's normal negative, where that base faces its PN normals. A quality
+/// measure of the displaced surface (a folded triangle turns its back and renders as a
+/// dark seam); see [`WrinkleParams::min_area_ratio`].
+pub fn folded_triangles(tess: &Tessellation, surface: &PnSurface, positions: &[Vec3]) -> usize {
+    let (ps, pn) = (&surface.positions, &surface.normals);
+    tess.indices()
+        .iter()
+        .filter(|tri| {
+            let [a, b, c] = tri.map(|d| d as usize);
+            let base = (ps[b] - ps[a]).cross(&(ps[c] - ps[a]));
+            base.dot(&(pn[a] + pn[b] + pn[c])) > 0.0
+                && (positions[b] - positions[a]).cross(&(positions[c] - positions[a])).dot(&base) < 0.0
+        })
+        .count()
 }
 
 fn check_finite(what: &'static str, values: impl Iterator<Item = f32>) -> Result<(), WrinkleError> {

@@ -33,6 +33,11 @@ struct Outcome {
     compressed_within_5pct: usize,
     flicker_deg: (f64, usize),
     tested_fraction: (usize, usize),
+    /// Detail triangles folded over their PN base, summed over frames, and the most in
+    /// one frame.
+    folded: (usize, usize),
+    /// Triangles the fold guard lowered, summed over frames.
+    unfolded: usize,
 }
 
 fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
@@ -62,6 +67,9 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         o.max_height_mm = o.max_height_mm.max(1e3 * r.wrinkle.max_height_m);
         o.tested_fraction.0 += r.penetration.vertices_tested;
         o.tested_fraction.1 += r.penetration.vertices;
+        let folded = nuno::wrinkle::folded_triangles(tess, ds.pn(), ds.positions());
+        o.folded = (o.folded.0 + folded, o.folded.1.max(folded));
+        o.unfolded += r.wrinkle.unfolded;
         // Length along compressed coarse edges: those whose PN arc (the surface before
         // wrinkles) is 3% or more under the rest arc; the wrinkled surface should bring
         // it back within 5%.
@@ -104,34 +112,36 @@ fn detail_surfaces_on_real_motion() {
     let mut report = String::new();
     // (clip, garment, seconds, depth bound mm, bound on the share of checked detail
     // vertices deeper than 2 mm (%), least fraction of compressed-edge samples within 5%
-    // of rest) — today's figures with 25–30% slack (docs/surface.md; the walking skirt
-    // at the issue's 2 mm), so that a regression fails. FIXME(acceptance): the issue
-    // asks for 2 mm everywhere and all samples.
-    let cases: &[(&str, &str, f64, f32, f64, f64)] = &[
-        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.001, 0.50),
+    // of rest, most detail triangles folded per frame on average) — today's figures
+    // with 25–30% slack (docs/surface.md; the walking skirt at the issue's 2 mm), so
+    // that a regression fails. Without the fold guard (`WrinkleParams::min_area_ratio`)
+    // the folds are 4.5 / 31.0 / 108 / 151 / 229 / 180 per frame, over every bound.
+    // FIXME(acceptance): the issue asks for 2 mm everywhere and all samples.
+    let cases: &[(&str, &str, f64, f32, f64, f64, f64)] = &[
+        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.001, 0.50, 1.5),
         // FIXME(acceptance): since the coarse cache's exact nearest vertex, one cuff
         // vertex of the pants at the ankle is 3.6 mm inside in a few checked frames of
         // the blend-in (frames 55–59, the same in every run; 0.3–1.6 mm before, over
         // seven runs): its probe ends on a vertex whose triangles put it 3.9 mm
         // outside, the oracle 3.5 mm inside a triangle two rings away (docs/surface.md).
-        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 4.5, 0.001, 0.46),
-        // The share bound (0.078% today) fails without the probes' third start on the
-        // particle's other body part (0.127%).
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 21.0, 0.10, 0.44),
+        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 4.5, 0.001, 0.46, 2.0),
+        // The share bound (0.080% today, 0.078% before the fold guard) fails without
+        // the probes' third start on the particle's other body part (0.127%).
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 21.0, 0.10, 0.44, 40.0),
         // The dance tears the long skirt (`FrameStats::overstretched`); its coarse
         // particles reach 50–173 mm deep over seven runs a fraction of a millisecond
         // apart (docs/pipeline.md), and this one run's detail surface follows them.
-        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 2.0, 225.0, 0.09, 0.38),
+        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 2.0, 225.0, 0.09, 0.38, 48.0),
         // The coarse pants tear in this dance (strain 100–200% from frame 125 on), and
         // torn particles land anywhere.
-        ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0, 71.0, 0.20, 0.33),
+        ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0, 71.0, 0.20, 0.33, 110.0),
         // 61.2 mm in this run since the coarse cache's third hypothesis (51.1 before).
-        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 77.0, 0.17, 0.30),
+        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 77.0, 0.17, 0.30, 65.0),
     ];
-    for &(clip, garment, seconds, depth_bound, share_bound, length_bound) in cases {
+    for &(clip, garment, seconds, depth_bound, share_bound, length_bound, fold_bound) in cases {
         let o = run(clip, garment, seconds);
         let line = format!(
-            "{clip} {garment}: {} frames, {} detail vertices; deepest detail vertex {:.1} mm ({} checked frames deeper than 2 mm, {:.3}% of checked vertices; coarse particles {:.1} mm); max height {:.1} mm; {:.1}% of {} compressed coarse-edge samples (PN arc ≥ 3% short) within 5% of rest length; flicker {} in still regions; {:.1}% of detail vertices probed per frame",
+            "{clip} {garment}: {} frames, {} detail vertices; deepest detail vertex {:.1} mm ({} checked frames deeper than 2 mm, {:.3}% of checked vertices; coarse particles {:.1} mm); max height {:.1} mm; {:.1}% of {} compressed coarse-edge samples (PN arc ≥ 3% short) within 5% of rest length; flicker {} in still regions; {:.1}% of detail vertices probed per frame; {:.1} detail triangles folded per frame (at most {}; the fold guard lowered {:.1} per frame)",
             o.frames,
             o.detail_vertices,
             o.worst_depth_mm,
@@ -151,6 +161,9 @@ fn detail_surfaces_on_real_motion() {
                 )
             },
             100.0 * o.tested_fraction.0 as f64 / o.tested_fraction.1.max(1) as f64,
+            o.folded.0 as f64 / o.frames as f64,
+            o.folded.1,
+            o.unfolded as f64 / o.frames as f64,
         );
         eprintln!("{line}");
         let _ = writeln!(report, "{line}");
@@ -162,6 +175,7 @@ fn detail_surfaces_on_real_motion() {
             let share = 100.0 * o.samples_deeper_2mm.0 as f64 / o.samples_deeper_2mm.1.max(1) as f64;
             assert!(share <= share_bound, "more detail vertices inside: {line}");
             assert!(within > length_bound, "length preservation regressed: {line}");
+            assert!(o.folded.0 as f64 / o.frames as f64 <= fold_bound, "more folded triangles: {line}");
         }
     }
     std::fs::write(dir.join("report.txt"), report).expect("writable");

@@ -272,6 +272,11 @@ fn absurd_surface_parameters_are_refused() {
             SurfaceParams { penetration: nuno::refine::PenetrationParams { margin_m: -1.0, ..d.penetration }, ..d },
         ),
         ("k_outplane", SurfaceParams { wrinkle: WrinkleParams { k_outplane: 0.0, ..d.wrinkle }, ..d }),
+        ("min_area_ratio", SurfaceParams { wrinkle: WrinkleParams { min_area_ratio: Some(1.5), ..d.wrinkle }, ..d }),
+        (
+            "min_area_ratio",
+            SurfaceParams { wrinkle: WrinkleParams { min_area_ratio: Some(f32::NAN), ..d.wrinkle }, ..d },
+        ),
         (
             "segments",
             SurfaceParams { tessellation: nuno::refine::TessellationParams { segments: 99, ..d.tessellation }, ..d },
@@ -331,4 +336,42 @@ fn a_strip_squeezed_one_way_and_pulled_the_other_still_wrinkles() {
     let tol = num(&st, "arc_length_tolerance") as f32;
     assert!((squeezed - rest).abs() < tol * rest, "squeezed-edge mean: arc {squeezed} vs rest {rest}");
     assert!(squeezed - paper > 0.01 * rest, "the plain mean restores less: {paper} vs {squeezed}");
+}
+
+#[test]
+fn a_strip_squeezed_in_a_tight_trough_wrinkles_without_folding() {
+    let (mesh, st) = strip();
+    let sc = scenes();
+    let tr = &sc["trough"];
+    let (radius, frames) = (num(tr, "radius_m") as f32, num(tr, "frames") as usize);
+    let scale = num(&st, "compressed_scale") as f32;
+    // Squeezed along X, then curled across Z about an axis along X at y = radius: the
+    // strip's up side (its normals) faces the axis.
+    let x: Vec<Vec3> = mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let theta = p.z / radius;
+            Vec3::new(scale * p.x, radius * (1.0 - theta.cos()), radius * theta.sin())
+        })
+        .collect();
+    let folds = |s: &GarmentSurface| nuno::wrinkle::folded_triangles(s.tessellation(), s.pn(), s.positions());
+    let off =
+        check(&mesh, &Material::default(), &x, frames, WrinkleParams { min_area_ratio: None, ..Default::default() });
+    let on = check(&mesh, &Material::default(), &x, frames, WrinkleParams::default());
+    let max_h = |s: &GarmentSurface| s.heights().iter().copied().fold(0.0f32, f32::max);
+    println!(
+        "trough r = {radius} m: {} of {} detail triangles folded without the guard (max h {:.1} mm), {} with it (max h {:.1} mm, {} lowered in the last frame)",
+        folds(&off),
+        off.indices().len(),
+        1e3 * max_h(&off),
+        folds(&on),
+        1e3 * max_h(&on),
+        on.last_report().wrinkle.unfolded
+    );
+    // The scene must show the failure, or it proves nothing.
+    assert!(folds(&off) >= 50, "without the guard the trough folds: {}", folds(&off));
+    assert_eq!(folds(&on), 0, "the guard leaves no folded triangle");
+    // The guard lowers only what folds: the wrinkles still rise (to 25 mm either way).
+    assert!(max_h(&on) > 0.9 * max_h(&off), "wrinkles kept: {} against {}", max_h(&on), max_h(&off));
 }
