@@ -47,8 +47,8 @@ pub struct WrinkleParams {
     ///
     /// Heights move vertices along the PN normals, and where those converge (the
     /// inside of a bend, a crease of the coarse cloth) a few millimetres fold the
-    /// surface over itself: the triangle turns its back, and a renderer draws a dark
-    /// seam. Measured on CMU 02_01 without the guard (docs/surface.md): 31 triangles
+    /// surface over itself: the triangle turns its back (a renderer that culls back
+    /// faces shows a hole there) and the surface crosses itself. Measured on CMU 02_01 without the guard (docs/surface.md): 31 triangles
     /// per frame folded on the pants, 108 on the blouse, 4.5 on the long skirt, in
     /// patches whose normals spread 20–40° across one detail triangle, with heights of
     /// 5–15 mm. Default `Some(0.1)`: a tenth keeps a margin from the fold itself, and a
@@ -776,8 +776,8 @@ impl Displaced<'_> {
 
 /// Detail triangles of `positions` folded over their PN base: displaced area along the
 /// base triangle's normal negative, where that base faces its PN normals. A quality
-/// measure of the displaced surface (a folded triangle turns its back and renders as a
-/// dark seam); see [`WrinkleParams::min_area_ratio`].
+/// measure of the displaced surface (a folded triangle turns its back, and the surface
+/// crosses itself there); see [`WrinkleParams::min_area_ratio`].
 pub fn folded_triangles(tess: &Tessellation, surface: &PnSurface, positions: &[Vec3]) -> usize {
     let (ps, pn) = (&surface.positions, &surface.normals);
     tess.indices()
