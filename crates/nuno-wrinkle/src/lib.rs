@@ -31,7 +31,9 @@
 //!    both ends); `h = 0` inside coarse faces whose edges are all stretched — judged
 //!    on the PN base surface, not the wrinkled one, which would flicker — and on a
 //!    stretched edge between two such faces. None lowers a vertex below its
-//!    penetration floor.
+//!    penetration floor. A vertex whose PN normal vanished (every coarse face around
+//!    it collapsed) is held at its floor: no height moves it, so nothing else would
+//!    bound its height.
 //! 6. **The fold guard (ours, after M12).** Heights move vertices along the PN
 //!    normals, and where those converge (inside a bend, at a crease of the coarse
 //!    cloth) they fold the surface over itself. A detail triangle left with less than

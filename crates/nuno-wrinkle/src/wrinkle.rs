@@ -123,6 +123,9 @@ pub struct WrinkleStats {
     /// Detail triangles whose heights the fold guard lowered
     /// ([`WrinkleParams::min_area_ratio`]; a triangle lowered in two passes counts twice).
     pub unfolded: usize,
+    /// Detail vertices whose PN normal vanished (the coarse faces around them collapsed
+    /// to no area), held at their floor.
+    pub without_normal: usize,
     /// Detail triangles thinner than the guard's ratio even with every corner at its
     /// floor (the body's floors fold them: nothing heights can mend), left as they are.
     pub folded_at_floor: usize,
@@ -552,6 +555,18 @@ impl Wrinkles {
             }
         }
 
+        // A vertex whose PN normal vanished (every coarse face around it has collapsed
+        // to no area) has no direction to rise along: eq. 11 keeps raising it, as no
+        // height changes a length, and nothing bounds it. Held at its floor, it cannot
+        // come back metres high when the cloth opens again (measured on the strip
+        // collapsed to a line for 4 s: heights of 6.6 m, a detail vertex 4.4 m away one
+        // frame after it reopened).
+        for (d, n) in pn.iter().enumerate() {
+            if !(n.norm_squared() >= 0.25) {
+                self.h[d] = floor_of(d);
+                stats.without_normal += 1;
+            }
+        }
         for d in 0..nd {
             self.positions[d] = displaced(d, &self.h);
         }

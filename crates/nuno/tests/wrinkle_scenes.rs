@@ -375,3 +375,27 @@ fn a_strip_squeezed_in_a_tight_trough_wrinkles_without_folding() {
     // The guard lowers only what folds: the wrinkles still rise (to 25 mm either way).
     assert!(max_h(&on) > 0.9 * max_h(&off), "wrinkles kept: {} against {}", max_h(&on), max_h(&off));
 }
+
+#[test]
+fn a_strip_collapsed_to_a_line_does_not_come_back_metres_high() {
+    // The compressed strip's coarse state with its width collapsed: every coarse face
+    // has no area, so no PN normal. Before heights were held there, 4 s of this raised
+    // them to 6.6 m, and one frame after the strip reopened a detail vertex was 4.4 m
+    // away.
+    let (mesh, st) = strip();
+    let scale = num(&st, "compressed_scale") as f32;
+    let line: Vec<Vec3> = mesh.positions.iter().map(|p| Vec3::new(scale * p.x, 0.0, 0.0)).collect();
+    let mut s = check(&mesh, &Material::default(), &line, num(&st, "frames") as usize, WrinkleParams::default());
+    let report = s.last_report().wrinkle;
+    assert_eq!(report.without_normal, s.positions().len(), "every detail vertex lost its normal");
+    assert_eq!(report.max_height_m, 0.0, "no height without a normal");
+    // Reopened: the strip as the compressed scene has it.
+    let topo = Topology::new(&mesh).expect("topology");
+    let model = ClothModel::from_mesh(&mesh, &topo, &Material::default()).expect("model");
+    let mut stats = FrameStats::default();
+    s.update(&model, &scaled(&mesh, scale), None, num(&scenes(), "frame_s") as f32, &mut stats).expect("update");
+    let farthest = s.positions().iter().map(|p| p.norm()).fold(0.0f32, f32::max);
+    let half_length = 0.5 * scale * num(&st, "length_m") as f32;
+    println!("reopened: farthest detail vertex {farthest:.3} m from the centre (half length {half_length:.3} m)");
+    assert!(farthest < half_length + 0.025, "no detail vertex flung off: {farthest} m");
+}
