@@ -1,5 +1,8 @@
 //! `nuno render`: OBJ meshes to a PNG with a small CPU rasteriser (orthographic,
-//! z-buffered, Lambert-shaded), to look at results without a 3D viewer.
+//! z-buffered, Lambert-shaded), to look at results without a 3D viewer. Meshes whose
+//! file gives one normal per vertex (nuno's detail surfaces carry their shading
+//! normals, M13) are shaded smoothly with them, as a renderer would light the garment;
+//! the others, or all with `--flat`, one shade per face.
 
 use std::path::PathBuf;
 
@@ -21,6 +24,10 @@ pub(crate) struct RenderArgs {
     /// Image height in pixels.
     #[arg(long, default_value_t = 720)]
     height: u32,
+    /// One shade per face, even where the file gives vertex normals: shows the
+    /// geometry's facets and creases rather than the shading normals.
+    #[arg(long)]
+    flat: bool,
 }
 
 const COLOURS: [[f32; 3]; 5] =
@@ -42,10 +49,13 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     };
     let mut meshes = Vec::new();
     for m in &args.meshes {
-        meshes.push(read_obj(m, ObjReadOptions::default()).with_context(|| format!("reading {}", m.display()))?.0);
+        let (mesh, report) =
+            read_obj(m, ObjReadOptions::default()).with_context(|| format!("reading {}", m.display()))?;
+        let normals = if args.flat { Vec::new() } else { report.vertex_normals };
+        meshes.push((mesh, normals));
     }
     let (mut lo, mut hi) = (Vec3::repeat(f32::MAX), Vec3::repeat(f32::MIN));
-    for m in &meshes {
+    for (m, _) in &meshes {
         for p in &m.positions {
             let q = project(*p);
             lo = lo.inf(&q);
@@ -62,15 +72,24 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let mut depth = vec![f32::MIN; (w * h) as usize];
     let mut img = image::RgbImage::from_pixel(w, h, image::Rgb([245, 245, 245]));
     let light = Vec3::new(0.3, 0.5, 1.0).normalize();
-    for (mi, m) in meshes.iter().enumerate() {
+    // Two-sided: cloth has no inside.
+    let lambert = |n: Vec3| 0.25 + 0.75 * n.dot(&light).abs();
+    for (mi, (m, normals)) in meshes.iter().enumerate() {
         let (tris, _) = m.triangulated();
         let col = COLOURS[mi % COLOURS.len()];
         for t in tris {
             let q = t.map(|v| project(m.positions[v as usize]));
             let n = (q[1] - q[0]).cross(&(q[2] - q[0]));
             let Some(n) = n.try_normalize(1e-12) else { continue };
-            // Two-sided: cloth has no inside.
-            let shade = 0.25 + 0.75 * n.dot(&light).abs();
+            // The file's normals at the corners, turned with the view; a zero one (or
+            // none) falls back to the face's.
+            let corner_normals = (!normals.is_empty()).then(|| {
+                t.map(|v| {
+                    let c = project(normals[v as usize]) - project(Vec3::zeros());
+                    c.try_normalize(1e-12).unwrap_or(n)
+                })
+            });
+            let face_shade = lambert(n);
             let px = q.map(to_px);
             let (x0, x1) = (
                 px.iter().map(|p| p.x).fold(f32::MAX, f32::min).floor().max(0.0) as i64,
@@ -97,6 +116,10 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
                     let k = (y as u32 * w + x as u32) as usize;
                     if z > depth[k] {
                         depth[k] = z;
+                        let shade = corner_normals.map_or(face_shade, |c| {
+                            let n = w0 * c[0] + w1 * c[1] + w2 * c[2];
+                            n.try_normalize(1e-12).map_or(face_shade, lambert)
+                        });
                         let c = col.map(|v| (255.0 * (v * shade).clamp(0.0, 1.0)) as u8);
                         img.put_pixel(x as u32, y as u32, image::Rgb(c));
                     }

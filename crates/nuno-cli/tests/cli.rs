@@ -91,6 +91,20 @@ fn simulate_writes_coarse_and_detail_frames_and_render_draws_them() {
         .expect("runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::metadata(&png).expect("png written").len() > 1000);
+    // The detail surface is lit with its shading normals; `--flat` shades its faces.
+    let flat = out.join("frame_flat.png");
+    let o = nuno()
+        .arg("render")
+        .arg(out.join("body_00030.obj"))
+        .arg(&detail)
+        .arg("--out")
+        .arg(&flat)
+        .args(["--height", "200", "--flat"])
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |p: &std::path::Path| std::fs::read(p).expect("png written");
+    assert_ne!(read(&png), read(&flat), "smooth and flat shading differ");
     let o =
         nuno().args(["simulate", "--garment"]).arg(&skirt).arg("--clip").arg(&clip).args(["--write", "all"]).output();
     let err = String::from_utf8_lossy(&o.expect("runs").stderr).into_owned();

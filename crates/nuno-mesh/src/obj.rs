@@ -19,12 +19,18 @@ pub struct ObjReadOptions {
 }
 
 /// What the reader met besides the mesh.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ObjReport {
     /// Polygons of five or more corners that were split into triangle fans.
     pub ngons_split: usize,
-    /// Lines of kinds the reader skips (`vn`, `l`, `usemtl`, `s`, `mtllib`, …).
+    /// Lines of kinds the reader skips (`l`, `usemtl`, `s`, `mtllib`, …).
     pub lines_skipped: usize,
+    /// Per position, the unit normal (zero where the file's is zero) its face corners name (`f v//n`, `f v/t/n`), where
+    /// the file gives normals and every corner of a vertex names the same one, as
+    /// nuno's own detail surfaces do (their shading normals). Empty otherwise: a file
+    /// without normals, or with several per vertex (a hard edge), or with a corner
+    /// that names none. A position no face uses gets a zero vector.
+    pub vertex_normals: Vec<Vec3>,
 }
 
 /// Reads an OBJ file into a mesh (metres).
@@ -41,7 +47,11 @@ pub fn parse_obj(text: &str, source: &Path, opts: ObjReadOptions) -> Result<(Pol
     let mut report = ObjReport::default();
     let mut current_group: Option<u32> = None;
     let mut any_uv_face = false;
-    let mut corners: Vec<(u32, Option<u32>)> = Vec::with_capacity(8);
+    let mut corners: Vec<Corner> = Vec::with_capacity(8);
+    let mut normals: Vec<Vec3> = Vec::new();
+    // Per position, the normal its corners name: None before any, Some(Some(n)) while
+    // they agree, Some(None) once two disagree or one names none.
+    let mut normal_of: Vec<Option<Option<u32>>> = Vec::new();
     for (ln0, raw) in text.lines().enumerate() {
         let ln = ln0 + 1;
         let line = raw.split('#').next().unwrap_or("").trim();
@@ -71,10 +81,33 @@ pub fn parse_obj(text: &str, source: &Path, opts: ObjReadOptions) -> Result<(Pol
                 }
                 mesh.uvs.push(Vec2::new(c[0], c[1]));
             }
+            "vn" => {
+                let mut c = [0.0f32; 3];
+                for (k, slot) in c.iter_mut().enumerate() {
+                    let tok = it.next().ok_or_else(|| err(ln, format!("normal needs 3 coordinates, found {k}")))?;
+                    *slot = parse_f32(tok).ok_or_else(|| err(ln, format!("bad normal coordinate {tok:?}")))?;
+                }
+                if !c.iter().all(|x| x.is_finite()) {
+                    return Err(err(ln, format!("non-finite normal {c:?}")));
+                }
+                // Exporters write zero normals for degenerate faces: kept as zero (no
+                // direction), not an error.
+                normals.push(Vec3::new(c[0], c[1], c[2]).try_normalize(0.0).unwrap_or_else(Vec3::zeros));
+            }
             "f" => {
                 corners.clear();
                 for tok in it {
-                    corners.push(parse_corner(tok, mesh.positions.len(), mesh.uvs.len()).map_err(|m| err(ln, m))?);
+                    let corner = parse_corner(tok, mesh.positions.len(), mesh.uvs.len(), normals.len());
+                    corners.push(corner.map_err(|m| err(ln, m))?);
+                }
+                normal_of.resize(mesh.positions.len(), None);
+                for c in &corners {
+                    let slot = &mut normal_of[c.0 as usize];
+                    *slot = match *slot {
+                        None => Some(c.2),
+                        Some(n) if n == c.2 => Some(n),
+                        Some(_) => Some(None),
+                    };
                 }
                 if corners.len() < 3 {
                     return Err(err(ln, format!("face needs at least 3 corners, found {}", corners.len())));
@@ -125,7 +158,7 @@ pub fn parse_obj(text: &str, source: &Path, opts: ObjReadOptions) -> Result<(Pol
                 };
                 current_group = Some(idx as u32);
             }
-            "vn" | "vp" | "l" | "p" | "usemtl" | "mtllib" | "s" | "cstype" | "deg" | "curv" | "surf" => {
+            "vp" | "l" | "p" | "usemtl" | "mtllib" | "s" | "cstype" | "deg" | "curv" | "surf" => {
                 report.lines_skipped += 1;
             }
             other => return Err(err(ln, format!("unknown statement {other:?}"))),
@@ -133,6 +166,12 @@ pub fn parse_obj(text: &str, source: &Path, opts: ObjReadOptions) -> Result<(Pol
     }
     if !any_uv_face {
         mesh.face_uvs.clear();
+    }
+    normal_of.resize(mesh.positions.len(), None);
+    // One normal per vertex of a face, or none at all; a vertex of no face gets zero.
+    if !normals.is_empty() && normal_of.iter().all(|n| !matches!(n, Some(None))) {
+        report.vertex_normals =
+            normal_of.iter().map(|n| n.flatten().map_or(Vec3::zeros(), |i| normals[i as usize])).collect();
     }
     if mesh.group_names.len() == 1 && mesh.group_names[0] == "default" {
         mesh.group_names.clear();
@@ -145,15 +184,22 @@ fn parse_f32(tok: &str) -> Option<f32> {
     tok.parse::<f32>().ok()
 }
 
+/// A face corner: position, texture coordinate and normal indices.
+type Corner = (u32, Option<u32>, Option<u32>);
+
 /// Parses `v`, `v/t`, `v//n` or `v/t/n` with 1-based or negative (relative) indices.
-fn parse_corner(tok: &str, n_v: usize, n_t: usize) -> Result<(u32, Option<u32>), String> {
+fn parse_corner(tok: &str, n_v: usize, n_t: usize, n_n: usize) -> Result<Corner, String> {
     let mut parts = tok.split('/');
     let v = resolve(parts.next().unwrap_or(""), n_v, "vertex")?;
     let t = match parts.next() {
         Some("") | None => None,
         Some(s) => Some(resolve(s, n_t, "texture coordinate")?),
     };
-    Ok((v, t))
+    let n = match parts.next() {
+        Some("") | None => None,
+        Some(s) => Some(resolve(s, n_n, "normal")?),
+    };
+    Ok((v, t, n))
 }
 
 fn resolve(s: &str, n: usize, what: &str) -> Result<u32, String> {
