@@ -53,10 +53,9 @@ pub struct WrinkleParams {
     /// 108 on the blouse, 4.5 on the long skirt, in patches whose normals spread 20–40°
     /// across one detail triangle, with heights of 5–15 mm. Default `Some(0.1)`: a
     /// tenth keeps a margin from the fold itself, and a sliver that thin still shades
-    /// as the surface around it. Triangles whose floors
-    /// alone leave them thinner (the body pushes them so), or whose base triangle
-    /// already faces against its PN normals (the PN patch folds, not the heights), are
-    /// left as they are.
+    /// as the surface around it. Triangles whose floors alone leave them thinner (the
+    /// body pushes them so), or whose base triangle already faces against its PN
+    /// normals (the PN patch folds, not the heights), are left as they are.
     pub min_area_ratio: Option<f32>,
 }
 
