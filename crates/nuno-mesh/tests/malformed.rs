@@ -67,22 +67,24 @@ fn vertex_normals_are_read_where_each_vertex_has_one() {
     let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\n";
     // One normal per vertex (as nuno writes its detail surfaces), scaled: unit vectors;
     // a position no face uses gets zero.
-    let (_, r) = parse_obj(&format!("{tri}vn 0 0 2\nvn 0 1 0\nf 1//1 2//1 3//2\n"), "n.obj".as_ref(), opts).unwrap();
+    let (_, r) =
+        parse_obj(&format!("{tri}vn 0 0 2\nvn 0 1 0\nf 1//1 2//1 3//2\n"), "n.obj".as_ref(), opts).expect("valid");
     let z = Vec3::zeros();
     assert_eq!(r.vertex_normals, vec![Vec3::z(), Vec3::z(), Vec3::y(), z]);
     // A vertex with two normals (a hard edge), or a corner naming none: no per-vertex normals.
     let two = format!("{tri}v 1 1 0\nvn 0 0 1\nvn 1 0 0\nf 1//1 2//1 3//1\nf 2//2 5//2 3//2\n");
-    assert!(parse_obj(&two, "n.obj".as_ref(), opts).unwrap().1.vertex_normals.is_empty());
+    assert!(parse_obj(&two, "n.obj".as_ref(), opts).expect("valid").1.vertex_normals.is_empty());
     let none = format!("{tri}vn 0 0 1\nf 1//1 2 3//1\n");
-    assert!(parse_obj(&none, "n.obj".as_ref(), opts).unwrap().1.vertex_normals.is_empty());
+    assert!(parse_obj(&none, "n.obj".as_ref(), opts).expect("valid").1.vertex_normals.is_empty());
     // Written and read back.
     let mesh = quad_pair();
     let normals: Vec<Vec3> =
         (0..mesh.positions.len()).map(|i| Vec3::new(0.0, 0.1 * i as f32, 1.0).normalize()).collect();
     let mut text = Vec::new();
     let w = nuno_mesh::obj::ObjWriteOptions { normals: Some(&normals), ..Default::default() };
-    nuno_mesh::obj::write_obj(&mut text, &mesh, w).unwrap();
-    let (_, r) = parse_obj(std::str::from_utf8(&text).unwrap(), "w.obj".as_ref(), opts).unwrap();
+    nuno_mesh::obj::write_obj(&mut text, &mesh, w).expect("writes");
+    let text = String::from_utf8(text).expect("UTF-8");
+    let (_, r) = parse_obj(&text, "w.obj".as_ref(), opts).expect("reads back");
     assert!(r.vertex_normals.iter().zip(&normals).all(|(a, b)| (a - b).norm() < 1e-6), "{:?}", r.vertex_normals);
 }
 

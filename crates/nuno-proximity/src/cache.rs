@@ -243,6 +243,13 @@ impl NearestCache {
         self.last_distance[i]
     }
 
+    /// The grid of body vertices the last [`NearestCache::refresh`] built, at the body
+    /// positions it was given (empty when [`CacheParams::exact_within_m`] turns it
+    /// off): for finding a point's nearest body vertex without a walk's start.
+    pub fn grid(&self) -> &VertexGrid {
+        &self.grid
+    }
+
     /// The nearest vertex of every point, as of the last update.
     pub fn nearest(&self) -> &[u32] {
         &self.nearest

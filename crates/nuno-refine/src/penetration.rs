@@ -55,6 +55,16 @@ pub trait BodyProbe {
     fn body_travel_m(&self) -> f32 {
         f32::INFINITY
     }
+    /// A second opinion on `p`, asked only before a vertex is pushed out of the body
+    /// (rare): the body near `p` found without a walk's start, e.g. from the body
+    /// vertex nearest to it. A walk ends at a local minimum, and where two sheets of
+    /// the body lie close (a skinned ankle folding into itself) it can end on the far
+    /// one and read a point inside that is outside the nearer. The nearer of the two
+    /// answers is taken. Default: none.
+    fn second_opinion(&mut self, p: Vec3) -> Option<ProbeAnswer> {
+        let _ = p;
+        None
+    }
 }
 
 /// Settings of [`Penetration`].
@@ -155,6 +165,9 @@ pub struct ClearanceStats {
     pub pushed: usize,
     /// Largest push (m).
     pub max_push_m: f32,
+    /// Pushes about to be made that [`BodyProbe::second_opinion`] answered nearer (and
+    /// so decided, pushed or not).
+    pub second_opinions: usize,
 }
 
 /// Per-detail-vertex height floors that clear the body, with the state carried across
@@ -409,6 +422,13 @@ impl Penetration {
                 }
                 h = (h - (margin - ans.signed_distance) / gain.max(0.25) - 1e-5).max(floor);
                 ans = probe_at(p + h * n, &mut hint);
+            }
+            if ans.signed_distance < margin
+                && let Some(other) = probe.second_opinion(p + h * n)
+                && other.signed_distance.abs() < ans.signed_distance.abs()
+            {
+                stats.second_opinions += 1;
+                ans = other;
             }
             let offset =
                 if ans.signed_distance < margin { (margin - ans.signed_distance) * ans.normal } else { Vec3::zeros() };

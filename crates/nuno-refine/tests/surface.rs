@@ -372,3 +372,52 @@ fn wrinkle_heights_are_cleared_where_the_normal_faces_the_body() {
         }
     }
 }
+
+/// A ball seen through a walk that ends on a far sheet: [`BodyProbe::probe`] reads
+/// every point inside a sheet 4 mm farther than the ball's surface; the second opinion,
+/// when given, reads the ball.
+struct FarSheet {
+    ball: Ball,
+    opinion: bool,
+}
+
+impl BodyProbe for FarSheet {
+    fn seed(&self, _: u32) -> u32 {
+        0
+    }
+    fn probe(&mut self, p: Vec3, hint: &mut ProbeHint, fresh: u32) -> ProbeAnswer {
+        let a = self.ball.probe(p, hint, fresh);
+        ProbeAnswer { signed_distance: -(a.signed_distance.abs() + 0.004), ..a }
+    }
+    fn second_opinion(&mut self, p: Vec3) -> Option<ProbeAnswer> {
+        let mut hint = ProbeHint::NONE;
+        self.opinion.then(|| self.ball.probe(p, &mut hint, 0))
+    }
+}
+
+#[test]
+fn a_push_out_of_the_body_waits_for_a_second_opinion() {
+    // The cloth 3 mm from a ball on the side its normals face, flat (no wrinkles): out
+    // by more than the 2 mm margin. A probe that reads it inside a sheet 4 mm farther
+    // (the walk ended on a far sheet, as on CMU 02_01's skinned ankle) pushes it,
+    // unless the second opinion, nearer, says it is out.
+    let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
+    let (tess, s) = check(&grid, TessellationParams::default());
+    let mid = s.positions[tess.n_coarse() / 2];
+    let up = s.normals[tess.n_coarse() / 2];
+    let params = PenetrationParams::default();
+    let mut pushed = Vec::new();
+    for opinion in [false, true] {
+        let ball = Ball { center: mid + (0.1 + 0.003) * up, radius: 0.1, probes: 0, travel: f32::INFINITY };
+        let dist: Vec<f32> = grid.positions.iter().map(|p| -((p - ball.center).norm() - ball.radius + 0.004)).collect();
+        let mut probe = FarSheet { ball, opinion };
+        let mut pen = Penetration::new(&tess);
+        pen.run(&tess, &s, &dist, &mut probe, &params).expect("runs");
+        let stats = pen.clear(&tess, &s, &vec![0.0; tess.n_detail()], &mut probe, &params).expect("clears");
+        println!("second opinion {opinion}: {stats:?}");
+        pushed.push((stats.pushed, stats.second_opinions));
+    }
+    assert!(pushed[0].0 > 0 && pushed[0].1 == 0, "without it, the far sheet pushes: {pushed:?}");
+    assert_eq!(pushed[1].0, 0, "with it, nothing is pushed: {pushed:?}");
+    assert_eq!(pushed[1].1, pushed[0].0, "each push was reconsidered: {pushed:?}");
+}

@@ -841,6 +841,7 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
             other_parts: g.cache.other_parts(),
             inside_test: params.cache.inside_test,
             body_travel_m: body_travel,
+            grid: Some(g.cache.grid()),
         };
         g.surface_report = ds.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;
     }

@@ -6,8 +6,8 @@
 use nuno_coarse::ClothModel;
 use nuno_mesh::{Face, PolyMesh, Vec3};
 use nuno_proximity::{
-    BodySurface, BodyView, InsideTest, TRACKED_WALK_STEPS, locate_tracked, or_nearer_around, triangle_normals,
-    walk_from,
+    BodySurface, BodyView, InsideTest, TRACKED_WALK_STEPS, VertexGrid, locate, locate_tracked, or_nearer_around,
+    triangle_normals, walk_from,
 };
 use nuno_refine::{
     BodyProbe, ClearanceStats, Penetration, PenetrationParams, PenetrationStats, PnSurface, ProbeAnswer, ProbeHint,
@@ -80,7 +80,19 @@ pub struct BodyContext<'a> {
     /// The farthest a body vertex moved since the last update (m); `f32::INFINITY`
     /// when unknown (every reachable detail vertex is then probed).
     pub body_travel_m: f32,
+    /// A grid of the collision surface's vertices (`nuno_proximity::NearestCache::grid`;
+    /// positions from this frame or the frame's start), for the probes' second opinion
+    /// before a push; `None` for none.
+    pub grid: Option<&'a VertexGrid>,
 }
+
+/// How far from a point to be pushed the second opinion looks for its nearest body
+/// vertex in [`BodyContext::grid`] (m): a few vertex spacings and a frame's travel.
+const SECOND_OPINION_REACH_M: f32 = 0.05;
+
+/// Steps of the second opinion's walk from that vertex, on this frame's body: the grid
+/// may hold the frame's start.
+const SECOND_OPINION_WALK_STEPS: u32 = 8;
 
 /// Probes the body by short walks from the coarse particles' cached vertices.
 struct WalkProbe<'a> {
@@ -119,6 +131,14 @@ impl BodyProbe for WalkProbe<'_> {
 
     fn body_travel_m(&self) -> f32 {
         self.body.body_travel_m
+    }
+
+    fn second_opinion(&mut self, p: Vec3) -> Option<ProbeAnswer> {
+        let (surface, view) = (self.body.surface, &self.body.view);
+        let reach2 = SECOND_OPINION_REACH_M * SECOND_OPINION_REACH_M;
+        let (v, _) = self.body.grid?.nearest_within(p, reach2)?;
+        let c = locate(surface, view, p, [v, v], SECOND_OPINION_WALK_STEPS, self.body.inside_test);
+        Some(ProbeAnswer { signed_distance: c.signed_distance, normal: c.normal })
     }
 }
 

@@ -38,6 +38,9 @@ struct Outcome {
     folded: (usize, usize),
     /// Triangles the fold guard lowered, summed over frames.
     unfolded: usize,
+    /// Detail vertices pushed out of the body by the final check, and pushes the
+    /// probe's second opinion decided, summed over frames.
+    pushes: (usize, usize),
 }
 
 fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
@@ -70,6 +73,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         let folded = nuno::wrinkle::folded_triangles(tess, ds.pn(), ds.positions());
         o.folded = (o.folded.0 + folded, o.folded.1.max(folded));
         o.unfolded += r.wrinkle.unfolded;
+        o.pushes = (o.pushes.0 + r.clearance.pushed, o.pushes.1 + r.clearance.second_opinions);
         // Length along compressed coarse edges: those whose PN arc (the surface before
         // wrinkles) is 3% or more under the rest arc; the wrinkled surface should bring
         // it back within 5%.
@@ -113,18 +117,18 @@ fn detail_surfaces_on_real_motion() {
     // (clip, garment, seconds, depth bound mm, bound on the share of checked detail
     // vertices deeper than 2 mm (%), least fraction of compressed-edge samples within 5%
     // of rest, most detail triangles folded per frame on average) — today's figures
-    // with 25–30% slack (docs/surface.md; the walking skirt at the issue's 2 mm), so
-    // that a regression fails. Without the fold guard (`WrinkleParams::min_area_ratio`)
-    // the folds are 4.5 / 31.0 / 108 / 151 / 229 / 180 per frame, over every bound.
-    // FIXME(acceptance): the issue asks for 2 mm everywhere and all samples.
+    // with 25–30% slack (docs/surface.md; the walking skirt and pants at the issue's
+    // 2 mm), so that a regression fails. Without the fold guard
+    // (`WrinkleParams::min_area_ratio`) the folds are 4.5 / 31.0 / 108 / 151 / 229 /
+    // 180 per frame, over every bound. FIXME(acceptance): the issue asks for 2 mm
+    // everywhere and all samples.
     let cases: &[(&str, &str, f64, f32, f64, f64, f64)] = &[
         ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.001, 0.50, 1.5),
-        // FIXME(acceptance): since the coarse cache's exact nearest vertex, one cuff
-        // vertex of the pants at the ankle is 3.6 mm inside in a few checked frames of
-        // the blend-in (frames 55–59, the same in every run; 0.3–1.6 mm before, over
-        // seven runs): its probe ends on a vertex whose triangles put it 3.9 mm
-        // outside, the oracle 3.5 mm inside a triangle two rings away (docs/surface.md).
-        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 4.5, 0.001, 0.46, 2.0),
+        // The pants at the issue's 2 mm since the probes' second opinion before a push:
+        // a cuff vertex at the ankle was pushed 3.6 mm into the body in the blend-in,
+        // its walk having ended on a second sheet of the skinned ankle
+        // (docs/surface.md).
+        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.46, 2.0),
         // The share bound (0.080% today, 0.078% before the fold guard) fails without
         // the probes' third start on the particle's other body part (0.127%).
         ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 21.0, 0.10, 0.44, 40.0),
@@ -141,7 +145,7 @@ fn detail_surfaces_on_real_motion() {
     for &(clip, garment, seconds, depth_bound, share_bound, length_bound, fold_bound) in cases {
         let o = run(clip, garment, seconds);
         let line = format!(
-            "{clip} {garment}: {} frames, {} detail vertices; deepest detail vertex {:.1} mm ({} checked frames deeper than 2 mm, {:.3}% of checked vertices; coarse particles {:.1} mm); max height {:.1} mm; {:.1}% of {} compressed coarse-edge samples (PN arc ≥ 3% short) within 5% of rest length; flicker {} in still regions; {:.1}% of detail vertices probed per frame; {:.1} detail triangles folded per frame (at most {}; the fold guard lowered {:.1} per frame)",
+            "{clip} {garment}: {} frames, {} detail vertices; deepest detail vertex {:.1} mm ({} checked frames deeper than 2 mm, {:.3}% of checked vertices; coarse particles {:.1} mm); max height {:.1} mm; {:.1}% of {} compressed coarse-edge samples (PN arc ≥ 3% short) within 5% of rest length; flicker {} in still regions; {:.1}% of detail vertices probed per frame; {:.1} detail triangles folded per frame (at most {}; the fold guard lowered {:.1} per frame); {:.1} detail vertices pushed out per frame ({:.1} pushes decided by the second opinion)",
             o.frames,
             o.detail_vertices,
             o.worst_depth_mm,
@@ -164,6 +168,8 @@ fn detail_surfaces_on_real_motion() {
             o.folded.0 as f64 / o.frames as f64,
             o.folded.1,
             o.unfolded as f64 / o.frames as f64,
+            o.pushes.0 as f64 / o.frames as f64,
+            o.pushes.1 as f64 / o.frames as f64,
         );
         eprintln!("{line}");
         let _ = writeln!(report, "{line}");
