@@ -79,30 +79,24 @@ fn simulate_writes_coarse_and_detail_frames_and_render_draws_them() {
         mesh.n_vertices(),
         coarse.n_vertices()
     );
-    let png = out.join("frame.png");
-    let o = nuno()
-        .arg("render")
-        .arg(out.join("body_00030.obj"))
-        .arg(&detail)
-        .arg("--out")
-        .arg(&png)
-        .args(["--height", "200"])
-        .output()
-        .expect("runs");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(std::fs::metadata(&png).expect("png written").len() > 1000);
     // The detail surface is lit with its shading normals; `--flat` shades its faces.
-    let flat = out.join("frame_flat.png");
-    let o = nuno()
-        .arg("render")
-        .arg(out.join("body_00030.obj"))
-        .arg(&detail)
-        .arg("--out")
-        .arg(&flat)
-        .args(["--height", "200", "--flat"])
-        .output()
-        .expect("runs");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let render = |name: &str, extra: &[&str]| {
+        let png = out.join(name);
+        let o = nuno()
+            .arg("render")
+            .arg(out.join("body_00030.obj"))
+            .arg(&detail)
+            .arg("--out")
+            .arg(&png)
+            .args(["--height", "200"])
+            .args(extra)
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(std::fs::metadata(&png).expect("png written").len() > 1000);
+        png
+    };
+    let (png, flat) = (render("frame.png", &[]), render("frame_flat.png", &["--flat"]));
     let read = |p: &std::path::Path| std::fs::read(p).expect("png written");
     assert_ne!(read(&png), read(&flat), "smooth and flat shading differ");
     let o =

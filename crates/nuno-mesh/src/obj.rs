@@ -62,31 +62,20 @@ pub fn parse_obj(text: &str, source: &Path, opts: ObjReadOptions) -> Result<(Pol
         let Some(tag) = it.next() else { continue };
         match tag {
             "v" => {
-                let mut c = [0.0f32; 3];
-                for (k, slot) in c.iter_mut().enumerate() {
-                    let tok = it.next().ok_or_else(|| err(ln, format!("vertex needs 3 coordinates, found {k}")))?;
-                    *slot = parse_f32(tok).ok_or_else(|| err(ln, format!("bad coordinate {tok:?}")))?;
-                }
+                let c: [f32; 3] = numbers(&mut it, ["vertex", "coordinates", "coordinate"]).map_err(|m| err(ln, m))?;
                 if !c.iter().all(|x| x.is_finite()) {
                     return Err(err(ln, format!("non-finite vertex coordinate {c:?}")));
                 }
                 mesh.positions.push(Vec3::new(c[0], c[1], c[2]) * scale);
             }
             "vt" => {
-                let mut c = [0.0f32; 2];
-                for (k, slot) in c.iter_mut().enumerate() {
-                    let tok =
-                        it.next().ok_or_else(|| err(ln, format!("texture coordinate needs 2 values, found {k}")))?;
-                    *slot = parse_f32(tok).ok_or_else(|| err(ln, format!("bad texture coordinate {tok:?}")))?;
-                }
+                let c: [f32; 2] =
+                    numbers(&mut it, ["texture coordinate", "values", "texture coordinate"]).map_err(|m| err(ln, m))?;
                 mesh.uvs.push(Vec2::new(c[0], c[1]));
             }
             "vn" => {
-                let mut c = [0.0f32; 3];
-                for (k, slot) in c.iter_mut().enumerate() {
-                    let tok = it.next().ok_or_else(|| err(ln, format!("normal needs 3 coordinates, found {k}")))?;
-                    *slot = parse_f32(tok).ok_or_else(|| err(ln, format!("bad normal coordinate {tok:?}")))?;
-                }
+                let c: [f32; 3] =
+                    numbers(&mut it, ["normal", "coordinates", "normal coordinate"]).map_err(|m| err(ln, m))?;
                 if !c.iter().all(|x| x.is_finite()) {
                     return Err(err(ln, format!("non-finite normal {c:?}")));
                 }
@@ -182,6 +171,20 @@ pub fn parse_obj(text: &str, source: &Path, opts: ObjReadOptions) -> Result<(Pol
 
 fn parse_f32(tok: &str) -> Option<f32> {
     tok.parse::<f32>().ok()
+}
+
+/// The `N` numbers of a `v`, `vt` or `vn` line; `[what, plural, singular]` name them in
+/// errors ("vertex needs 3 coordinates, found 2", "bad coordinate \"x\"").
+fn numbers<'a, const N: usize>(
+    it: &mut impl Iterator<Item = &'a str>,
+    [what, plural, singular]: [&str; 3],
+) -> Result<[f32; N], String> {
+    let mut c = [0.0f32; N];
+    for (k, slot) in c.iter_mut().enumerate() {
+        let tok = it.next().ok_or_else(|| format!("{what} needs {N} {plural}, found {k}"))?;
+        *slot = parse_f32(tok).ok_or_else(|| format!("bad {singular} {tok:?}"))?;
+    }
+    Ok(c)
 }
 
 /// A face corner: position, texture coordinate and normal indices.
