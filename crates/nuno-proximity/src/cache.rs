@@ -742,10 +742,9 @@ pub fn locate_tracked(
     classify_nearer(surface, view, p, v, other, test)
 }
 
-/// `c`, or the contact around vertex `b` if that holds a nearer point (the rule of
-/// [`classify_nearer`]).
 /// `c`, or the answer on the triangles around body vertex `b` where that one's closest
-/// point is nearer (`b` too far to hold a nearer point, or `u32::MAX`: `c`).
+/// point is nearer, the rule of [`classify_nearer`] (`b` too far to hold a nearer
+/// point, or `u32::MAX`: `c`).
 pub fn or_nearer_around(
     surface: &BodySurface,
     view: &BodyView<'_>,

@@ -1,6 +1,6 @@
 //! The per-frame wrinkle update: see the crate docs for the order of the steps.
 
-use nuno_mesh::Vec3;
+use nuno_mesh::{Adjacency, Vec3};
 use nuno_refine::{Clearance, PnSurface, Tessellation};
 
 use crate::WrinkleError;
@@ -561,13 +561,11 @@ impl Wrinkles {
         // come back metres high when the cloth opens again (measured on the strip
         // collapsed to a line for 4 s: heights of 6.6 m, a detail vertex 4.4 m away one
         // frame after it reopened).
-        for (d, n) in pn.iter().enumerate() {
-            if !(n.norm_squared() >= 0.25) {
+        for d in 0..nd {
+            if !(pn[d].norm_squared() >= 0.25) {
                 self.h[d] = floor_of(d);
                 stats.without_normal += 1;
             }
-        }
-        for d in 0..nd {
             self.positions[d] = displaced(d, &self.h);
         }
         if let Some(ratio) = params.min_area_ratio {
@@ -636,9 +634,8 @@ impl Wrinkles {
 /// vertex belongs to, and scratch for the triangles to look at again.
 #[derive(Clone, Debug)]
 struct FoldGuard {
-    /// Triangles of detail vertex `d`: `vertex_tris[offsets[d]..offsets[d + 1]]`.
-    offsets: Vec<u32>,
-    vertex_tris: Vec<u32>,
+    /// The detail triangles of each detail vertex.
+    vertex_tris: Adjacency,
     /// Triangles to check in this pass, and the pass that last queued each.
     queue: Vec<u32>,
     next: Vec<u32>,
@@ -654,28 +651,16 @@ const FOLD_PASSES: u32 = 3;
 
 impl FoldGuard {
     fn new(tess: &Tessellation) -> FoldGuard {
-        let mut offsets = vec![0u32; tess.n_detail() + 1];
-        for tri in tess.indices() {
-            for &d in tri {
-                offsets[d as usize + 1] += 1;
-            }
-        }
-        for d in 0..tess.n_detail() {
-            offsets[d + 1] += offsets[d];
-        }
-        let mut fill = offsets.clone();
-        let mut vertex_tris = vec![0u32; 3 * tess.indices().len()];
+        let mut lists = vec![Vec::new(); tess.n_detail()];
         for (t, tri) in tess.indices().iter().enumerate() {
             for &d in tri {
-                vertex_tris[fill[d as usize] as usize] = t as u32;
-                fill[d as usize] += 1;
+                lists[d as usize].push(t as u32);
             }
         }
         // Sized once: a pass queues each triangle at most once.
         let n = tess.indices().len();
         FoldGuard {
-            offsets,
-            vertex_tris,
+            vertex_tris: Adjacency::from_lists(&lists),
             queue: Vec::with_capacity(n),
             next: Vec::with_capacity(n),
             queued_in: vec![0; n],
@@ -715,7 +700,7 @@ impl FoldGuard {
                 }
                 // Its neighbours through each corner, once per pass, in index order.
                 for d in corners {
-                    for &n in &self.vertex_tris[self.offsets[d] as usize..self.offsets[d + 1] as usize] {
+                    for &n in self.vertex_tris.of(d) {
                         if n != t && self.queued_in[n as usize] != pass {
                             self.queued_in[n as usize] = pass;
                             self.next.push(n);
@@ -755,19 +740,16 @@ enum Unfold {
 impl Displaced<'_> {
     fn unfold(&mut self, [a, b, c]: [usize; 3], ratio: f32, floor_of: &impl Fn(usize) -> Option<f32>) -> Unfold {
         let (ps, pn, p) = (self.ps, self.pn, &self.positions);
-        let base = (ps[b] - ps[a]).cross(&(ps[c] - ps[a]));
+        let Some(base) = facing_base(ps, pn, [a, b, c]) else { return Unfold::Upright };
         let target = ratio * base.norm_squared();
-        if (p[b] - p[a]).cross(&(p[c] - p[a])).dot(&base) >= target
-            || !(target > 0.0)
-            || base.dot(&(pn[a] + pn[b] + pn[c])) <= 0.0
-        {
+        if area_along(p, [a, b, c], base) >= target || !(target > 0.0) {
             return Unfold::Upright;
         }
         let high = [a, b, c].map(|d| self.h[d]);
         let low = [a, b, c].map(|d| floor_of(d).map_or(self.h[d], |f| f.min(self.h[d])));
         let thick = |hs: [f32; 3]| {
             let [pa, pb, pc] = [(a, hs[0]), (b, hs[1]), (c, hs[2])].map(|(d, h)| ps[d] + h * pn[d]);
-            (pb - pa).cross(&(pc - pa)).dot(&base) >= target
+            area_along(&[pa, pb, pc], [0, 1, 2], base) >= target
         };
         if high == low || !thick(low) {
             return Unfold::AtFloors;
@@ -798,12 +780,22 @@ pub fn folded_triangles(tess: &Tessellation, surface: &PnSurface, positions: &[V
     tess.indices()
         .iter()
         .filter(|tri| {
-            let [a, b, c] = tri.map(|d| d as usize);
-            let base = (ps[b] - ps[a]).cross(&(ps[c] - ps[a]));
-            base.dot(&(pn[a] + pn[b] + pn[c])) > 0.0
-                && (positions[b] - positions[a]).cross(&(positions[c] - positions[a])).dot(&base) < 0.0
+            let tri = tri.map(|d| d as usize);
+            facing_base(ps, pn, tri).is_some_and(|base| area_along(positions, tri, base) < 0.0)
         })
         .count()
+}
+
+/// The base (PN) triangle's area normal `(b − a) × (c − a)`, where it faces the sum of
+/// its PN normals; `None` where the PN patch itself folds there.
+fn facing_base(ps: &[Vec3], pn: &[Vec3], [a, b, c]: [usize; 3]) -> Option<Vec3> {
+    let base = (ps[b] - ps[a]).cross(&(ps[c] - ps[a]));
+    (base.dot(&(pn[a] + pn[b] + pn[c])) > 0.0).then_some(base)
+}
+
+/// Twice the area of triangle `[a, b, c]` of `p`, along `normal` (times its length).
+fn area_along(p: &[Vec3], [a, b, c]: [usize; 3], normal: Vec3) -> f32 {
+    (p[b] - p[a]).cross(&(p[c] - p[a])).dot(&normal)
 }
 
 fn check_finite(what: &'static str, values: impl Iterator<Item = f32>) -> Result<(), WrinkleError> {
