@@ -81,14 +81,10 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             let q = t.map(|v| project(m.positions[v as usize]));
             let n = (q[1] - q[0]).cross(&(q[2] - q[0]));
             let Some(n) = n.try_normalize(1e-12) else { continue };
-            // The file's normals at the corners, turned with the view; a zero one (or
-            // none) falls back to the face's.
-            let corner_normals = (!normals.is_empty()).then(|| {
-                t.map(|v| {
-                    let c = project(normals[v as usize]) - project(Vec3::zeros());
-                    c.try_normalize(1e-12).unwrap_or(n)
-                })
-            });
+            // The file's normals at the corners, turned with the view (`project` is a
+            // rotation); a zero one falls back to the face's.
+            let corner_normals = (!normals.is_empty())
+                .then(|| t.map(|v| project(normals[v as usize]).try_normalize(1e-12).unwrap_or(n)));
             let face_shade = lambert(n);
             let px = q.map(to_px);
             let (x0, x1) = (
