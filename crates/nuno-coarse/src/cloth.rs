@@ -84,6 +84,8 @@ pub struct Cloth {
     held: Vec<Vec3>,
     /// Positions before the strain limiter that follows collision (m).
     before_limit: Vec<Vec3>,
+    /// Scratch of the strain limiter: the pass each particle last moved in.
+    moved_in: Vec<u32>,
     /// Particles that limiter moved.
     moved: Vec<u32>,
     /// Per structural spring, its squared length before this substep's integration (m²).
@@ -124,6 +126,7 @@ impl Cloth {
             saved_contacts: Vec::new(),
             held: Vec::new(),
             before_limit: Vec::new(),
+            moved_in: Vec::new(),
             moved: Vec::new(),
             len2_before: Vec::new(),
             time_s: 0.0,
@@ -285,7 +288,8 @@ impl Cloth {
         };
         self.integrator.step(&sys, &mut self.state, h);
         if let Some(limit) = self.params.strain_limit {
-            self.stats.strain_corrections += limit_strain(&self.model, &mut self.state, limit, None);
+            self.stats.strain_corrections +=
+                limit_strain(&self.model, &mut self.state, limit, None, &mut self.moved_in);
         }
         // Runaway strain is an integrator failure only before collisions move anything:
         // a body that drags cloth along (a kick through a skirt) strains it too, and
@@ -304,7 +308,8 @@ impl Cloth {
                 self.held[c.particle as usize] = c.normal;
             }
             self.before_limit.clone_from(&self.state.x);
-            self.stats.strain_corrections += limit_strain(&self.model, &mut self.state, limit, Some(&self.held));
+            self.stats.strain_corrections +=
+                limit_strain(&self.model, &mut self.state, limit, Some(&self.held), &mut self.moved_in);
             // Its slides and the free ends it hands corrections to do not look at the
             // body: what it moved is collided again. Without this, on CMU 02_01 the
             // blouse ended 27 frames of 180 with a particle more than 2 mm inside that
@@ -407,25 +412,41 @@ fn not_into(v: Vec3, n: Vec3) -> Vec3 {
 /// 98 frames → 16.7%, 72, with its whole neckline loop attached as it then was); the
 /// run's deepest particle 15.5 → 6.4 mm. Over seven runs with the clip started 0.25 ms
 /// apart (`nuno-eval spread`), frames over 10% fell for every garment.
-fn limit_strain(model: &ClothModel, state: &mut State, limit: StrainLimit, held: Option<&[Vec3]>) -> u64 {
+fn limit_strain(
+    model: &ClothModel,
+    state: &mut State,
+    limit: StrainLimit,
+    held: Option<&[Vec3]>,
+    moved_in: &mut Vec<u32>,
+) -> u64 {
     let inv_mass = model.inv_mass();
     let normal_at = |i: usize| held.map_or(Vec3::zeros(), |h| h[i]);
     let mut corrections = 0;
-    for _ in 0..limit.iterations {
+    // The pass each particle last moved in (0: before the first). A spring whose ends
+    // have not moved since its check in the pass before is as that check left it, so
+    // it is skipped: the same corrections as sweeping every spring every pass.
+    moved_in.clear();
+    moved_in.resize(state.x.len(), 0);
+    for pass in 1..=limit.iterations {
         let mut any = false;
         for s in model.springs.iter().take(model.n_structural()) {
             let (i, j) = (s.i as usize, s.j as usize);
+            if pass > 1 && moved_in[i].max(moved_in[j]) + 1 < pass {
+                continue;
+            }
             let (wi, wj) = (inv_mass[i], inv_mass[j]);
             let w = wi + wj;
             if w == 0.0 {
                 continue;
             }
             let d = state.x[j] - state.x[i];
-            let l = d.norm();
             let max_l = (1.0 + limit.max_strain) * s.rest_length_m;
-            if l <= max_l {
+            // Most springs are within the limit: judged on squared lengths.
+            let l2 = d.norm_squared();
+            if l2 <= max_l * max_l {
                 continue;
             }
+            let l = l2.sqrt();
             let dir = d / l;
             let excess = (l - max_l) * dir;
             let (ni, nj) = (normal_at(i), normal_at(j));
@@ -445,6 +466,8 @@ fn limit_strain(model: &ClothModel, state: &mut State, limit: StrainLimit, held:
             }
             state.x[i] += di;
             state.x[j] += dj;
+            moved_in[i] = pass;
+            moved_in[j] = pass;
             // Remove the separating relative velocity, so the correction does not undo
             // itself in the next substep (never into a held end's surface).
             let sep = (state.v[j] - state.v[i]).dot(&dir);

@@ -167,6 +167,9 @@ pub struct NearestCache {
     hint: Vec<u32>,
     /// Per point, whether its last [`NearestCache::track`] found it inside.
     inside: Vec<bool>,
+    /// Per point, the triangle its last [`NearestCache::track`] answered on
+    /// (`u32::MAX`: none yet).
+    last_triangle: Vec<u32>,
     last_distance: Vec<f32>,
     seeded: bool,
     params: CacheParams,
@@ -189,6 +192,7 @@ impl NearestCache {
             alternate: vec![0; n_points],
             other: vec![u32::MAX; n_points],
             hint: vec![u32::MAX; n_points],
+            last_triangle: vec![u32::MAX; n_points],
             inside: vec![false; n_points],
             last_distance: vec![0.0; n_points],
             seeded: false,
@@ -264,6 +268,7 @@ impl NearestCache {
     /// Forgets every point's nearest vertex: the next update seeds from the oracle.
     pub fn reset(&mut self) {
         self.seeded = false;
+        self.last_triangle.fill(u32::MAX);
     }
 
     /// Updates the nearest vertex of every point in `points` (same order every call).
@@ -287,6 +292,7 @@ impl NearestCache {
             self.alternate.resize(points.len(), 0);
             self.other.resize(points.len(), u32::MAX);
             self.hint.resize(points.len(), u32::MAX);
+            self.last_triangle.resize(points.len(), u32::MAX);
             self.inside.resize(points.len(), false);
             self.last_distance.resize(points.len(), 0.0);
             self.seeded = false;
@@ -547,6 +553,11 @@ impl NearestCache {
     /// Walks point `i` (now at `p`) from its cached vertex and classifies it: the cheap
     /// per-substep update, without re-seeding. Call [`NearestCache::update`] once per
     /// frame for the re-seeding.
+    ///
+    /// Each point remembers the triangle of its last answer: where that triangle is
+    /// nearer to `p` than an *outside* answer of the walks, the triangles around its
+    /// nearest corner are classified too and the nearer answer kept (that corner then
+    /// becomes the point's third hypothesis if it has none).
     pub fn track(&mut self, surface: &BodySurface, view: &BodyView<'_>, i: usize, p: Vec3) -> Contact {
         let (v, d2) = self.walk_both(surface, view, i, p, self.nearest[i]);
         self.stats.queries += 1;
@@ -558,7 +569,33 @@ impl NearestCache {
             let (end, _) = self.counted_walk(surface, view, p, o);
             self.other[i] = if end == v || end == self.alternate[i] { u32::MAX } else { end };
         }
-        let c = self.query(surface, view, i, p);
+        let mut c = self.query(surface, view, i, p);
+        let last = self.last_triangle[i];
+        if !c.inside
+            && let Some(&corners) = surface.triangles().get(last as usize)
+            && !corners.contains(&c.vertex)
+        {
+            // The walks can lose the part the point was on: as the point moves, the
+            // basin of that part's vertex merges into another part's, and the nearest
+            // vertex of a point a few millimetres inside one part can be on another
+            // (the crotch, where three parts meet). The triangle of the last answer
+            // moved with the body; nearer than this answer, it proves the walks
+            // wrong, and the triangles around its nearest corner are classified too
+            // (the nearer answer wins). With 24 strain-limiter passes, the pants on
+            // CMU 02_01 had a crotch particle 9.5 mm inside in every run without this,
+            // none with it (docs/pipeline.md).
+            let q = view.closest_point(surface, last, p);
+            if q.dist2 < c.signed_distance * c.signed_distance {
+                let k = (0..3).fold(0, |k, m| if q.bary[m] > q.bary[k] { m } else { k });
+                let b = corners[k];
+                let found = or_nearer_around(surface, view, p, c, b, self.params.inside_test);
+                if found.vertex != c.vertex && self.other[i] == u32::MAX {
+                    self.other[i] = found.vertex;
+                }
+                c = found;
+            }
+        }
+        self.last_triangle[i] = c.triangle;
         self.inside[i] = c.inside;
         c
     }

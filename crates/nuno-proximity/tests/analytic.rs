@@ -315,3 +315,69 @@ fn a_part_that_sweeps_over_the_point_within_a_frame_is_tracked() {
         }
     }
 }
+
+#[test]
+fn a_point_keeps_the_part_its_walks_lost() {
+    // Ball A is coarse: a point 5 mm over it, near a vertex but 2.6 cm from it, is over
+    // a face of that vertex and farther from every vertex of A than from the vertices
+    // of two small fine balls, B and then C, that come within 1.5 and 1.2 cm of it. At
+    // each refresh the exact nearest vertex is theirs, so the point's two hypotheses
+    // move onto B, then onto C and B, and no walk leads back to A. (On the pants in
+    // CMU 02_01 three parts meet at the crotch the same way.) Then A swells until the
+    // point is 3 mm inside it: only the triangle of the point's last answer, on A,
+    // says so.
+    let a = uv_sphere(Vec3::zeros(), 0.3, 16, 8);
+    let n_a = a.positions.len();
+    let (p, n) = {
+        let surface = BodySurface::new(&a).expect("closed");
+        let on_sphere = 0.3 * Vec3::new(1.0, 0.07, 0.05).normalize();
+        let c = Oracle::new(&surface, &a.positions).expect("oracle").query(on_sphere).closest;
+        let n = (on_sphere - c).normalize();
+        (c + 0.005 * n, n)
+    };
+    let t = n.cross(&Vec3::y()).normalize();
+    let small = |at: Vec3| uv_sphere(at, 0.02, 32, 16);
+    let far = Vec3::new(1.0, 0.0, 0.0);
+    let (b_at, c_at) = (p + 0.035 * (n + t).normalize(), p + 0.032 * (n - t).normalize());
+    let body_at = |a_scale: f32, b: Vec3, c: Vec3| {
+        let mut m = a.clone();
+        m.positions.iter_mut().for_each(|q| *q *= a_scale);
+        for ball in [small(b), small(c)] {
+            let k = m.positions.len() as u32;
+            m.positions.extend(&ball.positions);
+            m.faces.extend(ball.faces.iter().map(|f| match f {
+                Face::Tri(v) => Face::Tri(v.map(|x| x + k)),
+                Face::Quad(v) => Face::Quad(v.map(|x| x + k)),
+            }));
+        }
+        m
+    };
+    let depth_in_a = 0.003;
+    let plane = (p - 0.005 * n).dot(&n);
+    let stages = [
+        body_at(1.0, b_at + far, c_at + 2.0 * far),
+        body_at(1.0, b_at, c_at + 2.0 * far),
+        body_at(1.0, b_at, c_at),
+        body_at((plane + 0.005 + depth_in_a) / plane, b_at, c_at),
+    ];
+    let surface = BodySurface::new(&stages[0]).expect("three closed balls");
+    let mut cache = NearestCache::new(1, CacheParams { refresh_period: 1, ..Default::default() });
+    let mut oracle = Oracle::new(&surface, &stages[0].positions).expect("oracle");
+    for (k, stage) in stages.iter().enumerate() {
+        let view = BodyView::still(&stage.positions);
+        if k == 0 {
+            cache.update(&surface, &view, &[p], &mut oracle, 0);
+        } else if k < 3 {
+            cache.refresh(&surface, &view, &[p]);
+            assert!(cache.nearest()[0] as usize >= n_a, "stage {k}: the nearest vertex is on B or C");
+        }
+        let c = cache.track(&surface, &view, 0, p);
+        oracle.refit(&stage.positions);
+        let truth = oracle.query(p);
+        let expected = if truth.inside { -truth.distance } else { truth.distance };
+        assert!((c.vertex as usize) < n_a, "stage {k}: the answer is on ball A: {c:?}");
+        assert!((c.signed_distance - expected).abs() < 1e-4, "stage {k}: {c:?} vs {truth:?}");
+    }
+    let truth = oracle.query(p);
+    assert!(truth.inside && (truth.distance - depth_in_a).abs() < 5e-4, "the point ends 3 mm inside A: {truth:?}");
+}

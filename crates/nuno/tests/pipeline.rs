@@ -8,16 +8,17 @@
 //! `target/test-output/pipeline/report.txt` and docs/pipeline.md.
 //!
 //! FIXME(acceptance): the issue asks for depth ≤ 2 mm and strain ≤ 10% after every
-//! frame. Measured today (docs/pipeline.md): the pencil skirt in the walk meets every
-//! bound, the long skirt and the pants in the walk the depth bound (the pants at 0–0.4
-//! mm since the cache's exact nearest vertex, 9.0–9.4 mm before); the blouse (up to
-//! 8.4 mm) misses it where skinning folds the armpits, a pencil skirt cannot follow a
-//! run, and the dance tears the long skirt. Strain peaks at 10–61% in the walk outside
-//! the pencil skirt. For skirts the test measures how much more girth the legs
-//! demand than the skirt has ([`girth_demand`]): over 10% at full stride for the long
-//! skirt in the walk and the pencil skirt in the run, so there the strain bound cannot
-//! be met by a skirt that stays where it hangs. The assertions hold today's values so
-//! that a regression fails; tighten them as the pipeline improves.
+//! frame. Measured today (docs/pipeline.md): the pencil skirt and the pants in the walk
+//! meet every bound in every run of the spread (the pants since the strain limiter's
+//! 24 passes and the cache's memory of its last triangle: 10.2% before); the long skirt
+//! in the walk the depth bound; the blouse (3.6–4.2 mm) misses it where skinning folds
+//! the armpits, a pencil skirt cannot quite follow a run (1.4–6.5 mm), and the dance
+//! tears the long skirt. Strain peaks at 39–66% in the walk for the long skirt and the
+//! blouse, 9.3–11.0% in the run. For skirts the test measures how much more girth the
+//! legs demand than the skirt has ([`girth_demand`]): over 10% at full stride for the
+//! long skirt in the walk and the pencil skirt in the run, so there the strain bound
+//! cannot be met by a skirt that stays where it hangs. The assertions hold today's
+//! values so that a regression fails; tighten them as the pipeline improves.
 //! `NUNO_MEASURE_ONLY=1` prints without asserting the depth and strain bounds.
 
 use std::fmt::Write as _;

@@ -133,14 +133,18 @@ fn detail_surfaces_on_real_motion() {
         // the probes' third start on the particle's other body part (0.127%).
         ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 21.0, 0.10, 0.44, 40.0),
         // The dance tears the long skirt (`FrameStats::overstretched`); its coarse
-        // particles reach 50–173 mm deep over seven runs a fraction of a millisecond
+        // particles reach 47–74 mm deep over seven runs a fraction of a millisecond
         // apart (docs/pipeline.md), and this one run's detail surface follows them.
-        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 2.0, 225.0, 0.09, 0.38, 48.0),
+        // Since the strain limiter's 24 passes (8 before), over four such runs: shares
+        // 0.074–0.129% (0.064–0.072%), folds 49–63 per frame (32–36), length 45.5–52.0%
+        // (52.8–53.5%), deepest 51–98 mm (94–156 mm).
+        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 2.0, 225.0, 0.16, 0.38, 80.0),
         // The coarse pants tear in this dance (strain 100–200% from frame 125 on), and
         // torn particles land anywhere.
         ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0, 71.0, 0.20, 0.33, 110.0),
-        // 61.2 mm in this run since the coarse cache's third hypothesis (51.1 before).
-        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 77.0, 0.17, 0.30, 65.0),
+        // Folds per frame over four runs 54–86 since the strain limiter's 24 passes
+        // (47–62 before).
+        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 77.0, 0.17, 0.30, 90.0),
     ];
     for &(clip, garment, seconds, depth_bound, share_bound, length_bound, fold_bound) in cases {
         let o = run(clip, garment, seconds);
