@@ -111,10 +111,11 @@ pub struct StrainLimit {
     /// Largest allowed stretch `(l - L) / L` (dimensionless). Default 0.08: the
     /// acceptance bound is 10%, and a pass does not reach the cap exactly.
     pub max_strain: f32,
-    /// Most Gauss–Seidel passes per limiting (stops early when nothing moves; after
-    /// the first pass only springs with an end that moved are looked at). Default 24.
-    /// Passes are what a held particle slides by (at most 1 mm each) when cloth
-    /// wrapped round a limb must give: with 8, the pants in CMU 02_01 kept a crotch
+    /// Most Gauss–Seidel passes each time the limiter runs (twice a substep: before
+    /// and after collision). It stops early when a pass moves nothing, and after the
+    /// first pass it looks only at springs with an end that moved. Default 24. A
+    /// particle touching the body slides at most 1 mm per correction, so cloth wrapped
+    /// round a limb needs passes to give: with 8, the pants in CMU 02_01 kept a crotch
     /// spring at 10.2% in every run and the pencil skirt in the 09_11 run reached 24%;
     /// with 24, 8.5–8.6% and 9.3–11.0% (docs/pipeline.md). 4 passes left a
     /// full-resolution pair of pants (886 particles) at 11.5%.
