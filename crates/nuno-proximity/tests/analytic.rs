@@ -1,7 +1,7 @@
 //! The cache, the side tests and anchors on surfaces with known answers.
 
-use nuno_mesh::Face;
 use nuno_mesh::shapes::uv_sphere;
+use nuno_mesh::{Face, PolyMesh};
 use nuno_proximity::{
     Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, InsideTest, NearestCache, Oracle, TRACKED_WALK_STEPS,
     Vec3, classify_nearer, locate, locate_tracked, triangle_normals,
@@ -220,13 +220,8 @@ fn a_tracked_triangle_gives_the_full_answer_where_the_point_is_in_front_of_its_f
 fn the_refresh_finds_the_nearer_of_two_limbs_no_walk_reaches() {
     let a = uv_sphere(Vec3::new(-0.1, 0.0, 0.0), 0.08, 24, 12);
     let b = uv_sphere(Vec3::new(0.1, 0.0, 0.0), 0.08, 24, 12);
-    let mut legs = a.clone();
     let offset = a.positions.len() as u32;
-    legs.positions.extend(&b.positions);
-    legs.faces.extend(b.faces.iter().map(|f| match f {
-        Face::Tri(v) => Face::Tri(v.map(|x| x + offset)),
-        Face::Quad(v) => Face::Quad(v.map(|x| x + offset)),
-    }));
+    let legs = joined([a, b]);
     let surface = BodySurface::new(&legs).expect("two closed balls");
     let mut oracle = Oracle::new(&surface, &legs.positions).expect("oracle");
     // Point 2 (the landmark restarts visit it on the third refresh only, phase 2 of
@@ -275,16 +270,7 @@ fn a_part_that_sweeps_over_the_point_within_a_frame_is_tracked() {
     let ball = |x: f32| uv_sphere(Vec3::new(x, 0.0, 0.0), 0.08, 48, 24);
     let a = ball(-0.1);
     let n_a = a.positions.len();
-    let legs_at = |bx: f32| {
-        let mut m = a.clone();
-        let b = ball(bx);
-        m.positions.extend(&b.positions);
-        m.faces.extend(b.faces.iter().map(|f| match f {
-            Face::Tri(v) => Face::Tri(v.map(|x| x + n_a as u32)),
-            Face::Quad(v) => Face::Quad(v.map(|x| x + n_a as u32)),
-        }));
-        m
-    };
+    let legs_at = |bx: f32| joined([a.clone(), ball(bx)]);
     let start = legs_at(0.095);
     let surface = BodySurface::new(&start).expect("two closed balls");
     let points = [Vec3::new(-0.015, 0.0, 0.0)];
@@ -340,17 +326,9 @@ fn a_point_keeps_the_part_its_walks_lost() {
     let far = Vec3::new(1.0, 0.0, 0.0);
     let (b_at, c_at) = (p + 0.035 * (n + t).normalize(), p + 0.032 * (n - t).normalize());
     let body_at = |a_scale: f32, b: Vec3, c: Vec3| {
-        let mut m = a.clone();
-        m.positions.iter_mut().for_each(|q| *q *= a_scale);
-        for ball in [small(b), small(c)] {
-            let k = m.positions.len() as u32;
-            m.positions.extend(&ball.positions);
-            m.faces.extend(ball.faces.iter().map(|f| match f {
-                Face::Tri(v) => Face::Tri(v.map(|x| x + k)),
-                Face::Quad(v) => Face::Quad(v.map(|x| x + k)),
-            }));
-        }
-        m
+        let mut swollen = a.clone();
+        swollen.positions.iter_mut().for_each(|q| *q *= a_scale);
+        joined([swollen, small(b), small(c)])
     };
     let depth_in_a = 0.003;
     let plane = (p - 0.005 * n).dot(&n);
@@ -380,4 +358,19 @@ fn a_point_keeps_the_part_its_walks_lost() {
     }
     let truth = oracle.query(p);
     assert!(truth.inside && (truth.distance - depth_in_a).abs() < 5e-4, "the point ends 3 mm inside A: {truth:?}");
+}
+
+/// One mesh of several closed parts (the later parts' faces renumbered after the
+/// earlier parts' vertices), as a body of separate limbs.
+fn joined<const N: usize>(parts: [PolyMesh; N]) -> PolyMesh {
+    let mut body = PolyMesh::default();
+    for part in parts {
+        let k = body.positions.len() as u32;
+        body.positions.extend(&part.positions);
+        body.faces.extend(part.faces.iter().map(|f| match f {
+            Face::Tri(v) => Face::Tri(v.map(|x| x + k)),
+            Face::Quad(v) => Face::Quad(v.map(|x| x + k)),
+        }));
+    }
+    body
 }
