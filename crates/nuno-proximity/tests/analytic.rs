@@ -1,7 +1,7 @@
 //! The cache, the side tests and anchors on surfaces with known answers.
 
+use nuno_mesh::PolyMesh;
 use nuno_mesh::shapes::uv_sphere;
-use nuno_mesh::{Face, PolyMesh};
 use nuno_proximity::{
     Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, InsideTest, NearestCache, Oracle, TRACKED_WALK_STEPS,
     Vec3, classify_nearer, locate, locate_tracked, triangle_normals,
@@ -127,12 +127,7 @@ fn the_nearer_triangle_decides_not_the_nearer_vertex() {
     let p = centroid - 0.01 * out;
     let b = uv_sphere(p + (0.015 + 0.05) * out, 0.05, 48, 24);
     let na = a.positions.len() as u32;
-    let mut both = a.clone();
-    both.positions.extend(&b.positions);
-    both.faces.extend(b.faces.iter().map(|f| match *f {
-        nuno_mesh::Face::Tri(t) => nuno_mesh::Face::Tri(t.map(|v| v + na)),
-        nuno_mesh::Face::Quad(q) => nuno_mesh::Face::Quad(q.map(|v| v + na)),
-    }));
+    let both = joined([a, b]);
     let surface = BodySurface::new(&both).expect("two closed parts");
     let view = BodyView::still(&both.positions);
     let nearest = |range: std::ops::Range<u32>| {
@@ -367,9 +362,10 @@ fn joined<const N: usize>(parts: [PolyMesh; N]) -> PolyMesh {
     for part in parts {
         let k = body.positions.len() as u32;
         body.positions.extend(&part.positions);
-        body.faces.extend(part.faces.iter().map(|f| match f {
-            Face::Tri(v) => Face::Tri(v.map(|x| x + k)),
-            Face::Quad(v) => Face::Quad(v.map(|x| x + k)),
+        body.faces.extend(part.faces.iter().map(|f| {
+            let mut f = *f;
+            f.vertices_mut().iter_mut().for_each(|v| *v += k);
+            f
         }));
     }
     body
