@@ -166,7 +166,23 @@ impl<'a> Tokens<'a> {
         }
         Ok(v)
     }
+
+    /// An offset: a number within [`MAX_ABS_VALUE`].
+    fn offset(&mut self) -> Result<f32, BodyError> {
+        let v = self.number("offset")?;
+        if v.abs() > MAX_ABS_VALUE {
+            return Err(self.err(format!("offset {v} is out of range (|value| <= 1e6)")));
+        }
+        Ok(v)
+    }
 }
+
+/// The largest channel value or offset a clip may hold, in its own units. Motion
+/// capture stays far below it (a kilometre in millimetres; thousands of turns in
+/// degrees); beyond it a value is corruption, and in f32 skinning it would leave no
+/// precision for the motion itself (a root at 1e30 blew the cloth up with no word
+/// about the clip).
+const MAX_ABS_VALUE: f32 = 1.0e6;
 
 impl Bvh {
     /// Reads a BVH file.
@@ -205,7 +221,7 @@ impl Bvh {
                     t.expect("{")?;
                     let parent = stack.last().copied().flatten();
                     t.expect("OFFSET")?;
-                    let offset = Vec3::new(t.number("offset")?, t.number("offset")?, t.number("offset")?);
+                    let offset = Vec3::new(t.offset()?, t.offset()?, t.offset()?);
                     t.expect("CHANNELS")?;
                     let n = t.number("channel count")?;
                     if !((0.0..=6.0).contains(&n) && n.fract() == 0.0) {
@@ -228,7 +244,7 @@ impl Bvh {
                     };
                     t.expect("{")?;
                     t.expect("OFFSET")?;
-                    let offset = Vec3::new(t.number("offset")?, t.number("offset")?, t.number("offset")?);
+                    let offset = Vec3::new(t.offset()?, t.offset()?, t.offset()?);
                     let name = format!("{}__end", joints[parent].name);
                     joints.push(BvhJoint {
                         name,
@@ -271,7 +287,10 @@ impl Bvh {
         t.pos += 1;
         t.tok = 0;
         let n_frames = n_frames as usize;
-        let mut values = Vec::with_capacity(n_frames * n_channels);
+        // Reserved for the frames the file can hold (a line each), not for the count it
+        // announces: "Frames: 1e12" aborted on a 4 TB allocation.
+        let lines_left = t.lines.len().saturating_sub(t.pos);
+        let mut values = Vec::with_capacity(n_frames.min(lines_left).saturating_mul(n_channels));
         for frame in 0..n_frames {
             let Some((line, toks)) = t.lines.get(t.pos) else {
                 return Err(BodyError::Bvh {
@@ -298,6 +317,13 @@ impl Bvh {
                         path: path.to_owned(),
                         line: *line,
                         message: format!("non-finite value {tok:?} in frame {frame}"),
+                    });
+                }
+                if v.abs() > MAX_ABS_VALUE {
+                    return Err(BodyError::Bvh {
+                        path: path.to_owned(),
+                        line: *line,
+                        message: format!("value {tok:?} in frame {frame} is out of range (|value| <= 1e6)"),
                     });
                 }
                 values.push(v);

@@ -111,6 +111,16 @@ fn malformed_bvh_names_the_line() {
             "bad.bvh:10: non-finite value",
         ),
         (
+            "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n1e30\n",
+            "bad.bvh:10: value \"1e30\" in frame 0 is out of range",
+        ),
+        ("HIERARCHY\nROOT a\n{\nOFFSET 0 -2e6 0\n", "bad.bvh:4: offset -2000000 is out of range"),
+        (
+            // Announcing more frames than the file holds must fail, not allocate them.
+            "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1e12\nFrame Time: 0.1\n1\n",
+            "bad.bvh:10: file ends after 1 of 9999",
+        ),
+        (
             "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\nMOTION\n",
             "bad.bvh:6: MOTION with 1 joint(s) still open",
         ),
