@@ -109,7 +109,7 @@ impl ClothModel {
             }
         }
         if let Some(v) = mass.iter().position(|&m| m <= 0.0) {
-            return Err(nuno_mesh::MeshError::DegenerateFace { face: v, reason: "a vertex belongs to no face" }.into());
+            return Err(nuno_mesh::MeshError::UnusedVertex { vertex: v }.into());
         }
         // Mass floor, total kept (see Material::min_mass_ratio).
         let total: f32 = mass.iter().sum();

@@ -229,6 +229,13 @@ fn bad_parameters_are_named() {
     let e =
         ClothModel::from_mesh(&g, &topo, &Material { compress_n_per_m: 1e9, ..Default::default() }).expect_err("M2");
     assert!(e.to_string().contains("compress_n_per_m"), "{e}");
+    // A vertex of no face has no mass: named as the vertex it is (it was reported as a
+    // degenerate "face" of the vertex's index).
+    let mut stray = g.clone();
+    stray.positions.push(Vec3::new(0.0, 0.0, 1.0));
+    let e = ClothModel::from_mesh(&stray, &Topology::new(&stray).expect("manifold"), &Material::default())
+        .expect_err("stray vertex");
+    assert!(e.to_string().contains(&format!("vertex {} belongs to no face", g.n_vertices())), "{e}");
     let m = model_of(&g, &Material::default());
     let params = SimParams { substeps: Substeps::Auto { safety: 3.0 }, ..Default::default() };
     let e = Cloth::new(m.clone(), State::at_rest(g.positions.clone()), params).expect_err("safety > 1");

@@ -14,6 +14,20 @@ pub enum MeshError {
         /// Its coordinates as read.
         value: [f32; 3],
     },
+    /// A vertex lies farther from the origin than [`crate::MAX_COORDINATE_M`].
+    #[error("vertex {vertex} at {value:?} m lies over 10 km from the origin; check the file's unit, or fix the vertex")]
+    FarVertex {
+        /// Index of the vertex.
+        vertex: usize,
+        /// Its coordinates (m).
+        value: [f32; 3],
+    },
+    /// A vertex belongs to no face (a cloth has no mass there).
+    #[error("vertex {vertex} belongs to no face; remove it")]
+    UnusedVertex {
+        /// Index of the vertex.
+        vertex: usize,
+    },
     /// A face refers to a vertex that does not exist.
     #[error("face {face} refers to vertex {vertex}, but the mesh has only {n_vertices} vertices")]
     IndexOutOfRange {

@@ -93,13 +93,17 @@ impl PolyMesh {
         (self.faces.len() - quads, quads)
     }
 
-    /// Checks coordinates are finite, indices in range, and no face is degenerate.
+    /// Checks coordinates are finite and within [`crate::MAX_COORDINATE_M`], indices in
+    /// range, and no face is degenerate.
     ///
     /// The first problem found is returned, naming the element.
     pub fn validate(&self) -> Result<(), MeshError> {
         for (vertex, p) in self.positions.iter().enumerate() {
             if !p.iter().all(|c| c.is_finite()) {
                 return Err(MeshError::NonFiniteVertex { vertex, value: [p.x, p.y, p.z] });
+            }
+            if p.iter().any(|c| c.abs() > crate::MAX_COORDINATE_M) {
+                return Err(MeshError::FarVertex { vertex, value: [p.x, p.y, p.z] });
             }
         }
         let n_vertices = self.positions.len();

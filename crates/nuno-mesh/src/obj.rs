@@ -66,6 +66,9 @@ pub fn parse_obj(text: &str, source: &Path, opts: ObjReadOptions) -> Result<(Pol
                 if !c.iter().all(|x| x.is_finite()) {
                     return Err(err(ln, format!("non-finite vertex coordinate {c:?}")));
                 }
+                if c.iter().any(|x| (x * scale).abs() > crate::MAX_COORDINATE_M) {
+                    return Err(err(ln, format!("vertex coordinate {c:?} lies over 10 km from the origin")));
+                }
                 mesh.positions.push(Vec3::new(c[0], c[1], c[2]) * scale);
             }
             "vt" => {

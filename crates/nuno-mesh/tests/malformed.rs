@@ -19,6 +19,7 @@ fn obj_errors_name_file_and_line() {
         ("v 0 0 0\nv 1 0 0\nf 1 2\n", "bad.obj:3: face needs at least 3 corners"),
         ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "bad.obj:4: vertex index 0 out of range"),
         ("v nan 0 0\n", "bad.obj:1: non-finite vertex coordinate"),
+        ("v 0 0 0\nv 1e30 0 0\n", "bad.obj:2: vertex coordinate [1e30, 0.0, 0.0] lies over 10 km"),
         ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3\n", "bad.obj:5: face mixes corners"),
         ("v 0 0 0\nbogus 1 2\n", "bad.obj:2: unknown statement \"bogus\""),
         ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/9 2/1 3/1\n", "bad.obj:4: texture coordinate index 9 out of range"),
@@ -101,6 +102,10 @@ fn validation_names_the_element() {
     let mut m = quad_pair();
     m.positions[4].y = f32::NAN;
     assert!(matches!(m.validate(), Err(MeshError::NonFiniteVertex { vertex: 4, .. })));
+
+    let mut m = quad_pair();
+    m.positions[2].x = -2.0e4;
+    assert!(matches!(m.validate(), Err(MeshError::FarVertex { vertex: 2, .. })));
 
     let mut m = quad_pair();
     m.faces[1] = Face::Quad([1, 2, 9, 4]);
