@@ -71,6 +71,17 @@ enum Command {
     },
 }
 
+/// `--seconds` of `play` and `simulate`: the given value, or `clip_s` (the clip's
+/// length) without one. A negative or non-finite value is an error: `nan` would
+/// otherwise run no frames and report success.
+pub(crate) fn seconds_arg(given: Option<f64>, clip_s: f64) -> anyhow::Result<f64> {
+    match given {
+        Some(s) if !(s.is_finite() && s >= 0.0) => anyhow::bail!("--seconds {s} must be a finite number >= 0"),
+        Some(s) => Ok(s),
+        None => Ok(clip_s),
+    }
+}
+
 /// A progress bar on stderr, hidden when stderr is not a terminal.
 pub(crate) fn progress(len: u64, what: &str) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());

@@ -44,7 +44,7 @@ pub(crate) fn run(args: &PlayArgs) -> anyhow::Result<()> {
         bail!("--fps {} must be > 0", args.fps);
     }
     let mut retarget = Retargeter::new(&body, &clip, RetargetOptions { method, ..Default::default() })?;
-    let seconds = args.seconds.unwrap_or(clip.duration_s()).max(0.0);
+    let seconds = crate::seconds_arg(args.seconds, clip.duration_s())?;
     let n = (seconds * args.fps).floor() as u64 + 1;
     let mut pose = body.skeleton.rest_pose();
     let mut poser = BodyPoser::default();

@@ -84,6 +84,7 @@ pub(crate) fn garment_specs(paths: &[PathBuf], units: &str) -> anyhow::Result<Ve
 pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let body = nuno::assets::load_body(&args.body).with_context(|| format!("loading body {}", args.body))?;
     let clip = Bvh::read(&args.clip)?.to_clip(Default::default())?;
+    let seconds = crate::seconds_arg(args.seconds, clip.duration_s())?;
     let follow = match args.follow.as_str() {
         "none" => FollowPolicy::None,
         "contact" => FollowPolicy::CONTACT,
@@ -104,7 +105,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         specs.iter_mut().for_each(|s| s.surface = None);
     }
     let params = SceneParams { follow, parallel_garments: args.parallel, ..Default::default() };
-    let seconds = args.seconds.unwrap_or(clip.duration_s()) + f64::from(params.blend_in_s);
+    let seconds = seconds + f64::from(params.blend_in_s);
     let mut scene = Scene::new(body, MotionSource::Retargeted(clip, Default::default()), specs, params)?;
     for g in scene.garments() {
         eprintln!(

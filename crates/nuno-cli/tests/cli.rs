@@ -36,6 +36,17 @@ fn errors_name_the_problem() {
     assert!(!o.status.success() && err.contains("bad.bvh:4: unexpected end of file"), "{err}");
     let o = nuno().args(["play", "--body", "/no/body.glb", "--clip"]).arg(&bad).output().expect("runs");
     assert!(String::from_utf8_lossy(&o.stderr).contains("/no/body.glb"));
+    // A `--seconds` of NaN used to run no frames and succeed, and `play` took a negative
+    // one for zero.
+    let clip = nuno_testkit::shared_data("mocap/cmu-mb/09_11.bvh");
+    for cmd in [&["play"][..], &["simulate", "--garment", "/unused.obj"][..]] {
+        for (arg, shown) in [("--seconds=nan", "NaN"), ("--seconds=-1", "-1")] {
+            let o = nuno().args(cmd).arg("--clip").arg(&clip).arg(arg).output().expect("runs");
+            let err = String::from_utf8_lossy(&o.stderr);
+            let says = format!("--seconds {shown} must be a finite number >= 0");
+            assert!(!o.status.success() && err.contains(&says), "{cmd:?} {arg}: {err}");
+        }
+    }
 }
 
 #[test]

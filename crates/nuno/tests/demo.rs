@@ -27,3 +27,14 @@ fn sphere_demo_drapes_and_writes_frames() {
     let table = run.table.to_string();
     assert!(table.contains("integrate") && table.contains("collide") && table.contains("120 frames"), "{table}");
 }
+
+#[test]
+fn sphere_demo_refuses_absurd_particle_counts() {
+    for particles in [0, 8, nuno::demo::MAX_DEMO_PARTICLES + 1, u32::MAX] {
+        let demo = SphereDemo { particles, frames: 1, ..Default::default() };
+        let Err(e) = demo.run(|_| ()) else { panic!("{particles} particles accepted") };
+        assert!(e.to_string().contains(&format!("particles = {particles}")), "{e}");
+    }
+    let smallest = SphereDemo { particles: 9, frames: 1, ..Default::default() };
+    assert_eq!(smallest.run(|_| ()).expect("runs").final_positions.len(), 9);
+}
