@@ -99,7 +99,7 @@ pub use forces::System;
 pub use integrate::{Integrator, IntegratorKind, stable_dt};
 pub use model::{ClothModel, Energy, Spring, SpringKind};
 pub use obstacle::Contact;
-pub use params::{BlowUpLimits, Material, SimParams, SimStats, StrainLimit, Substeps};
+pub use params::{BlowUpLimits, MAX_AREA_DENSITY_KG_PER_M2, Material, SimParams, SimStats, StrainLimit, Substeps};
 
 pub use nuno_mesh::Vec3;
 

@@ -2,13 +2,19 @@ use crate::{CoarseError, IntegratorKind, Vec3};
 
 /// The cloth material, as membrane properties independent of mesh resolution.
 ///
+/// The heaviest cloth [`Material`] takes (kg/m²): ten times a heavy leather (about
+/// 1 kg/m²), and far past any garment. A density of 1e30 (a unit mistake) used to be
+/// taken, and the scene then reported a blow-up in its first substep with advice about
+/// the stiffness.
+pub const MAX_AREA_DENSITY_KG_PER_M2: f32 = 10.0;
+
 /// A spring standing for area `A` with rest length `L` gets `k = E · A / L²`, so on a
 /// regular quad grid a structural spring has `k = E` at any resolution (see
 /// [`crate::ClothModel::from_mesh`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
-    /// Mass per area (kg/m²). Default 0.15: a light dress cotton or a blouse poplin
-    /// weighs 100–150 g/m².
+    /// Mass per area (kg/m²), at most [`MAX_AREA_DENSITY_KG_PER_M2`]. Default 0.15: a
+    /// light dress cotton or a blouse poplin weighs 100–150 g/m².
     pub area_density_kg_per_m2: f32,
     /// Stretch modulus for springs *longer* than rest (N/m). Default 50. Real woven
     /// cloth is far stiffer (~10⁴ N/m), but the coarse model caps strain with
@@ -66,6 +72,9 @@ impl Material {
     /// Checks every field is finite and in its physical range.
     pub fn validate(&self) -> Result<(), CoarseError> {
         positive("area_density_kg_per_m2", self.area_density_kg_per_m2)?;
+        if self.area_density_kg_per_m2 > MAX_AREA_DENSITY_KG_PER_M2 {
+            return Err(bad("area_density_kg_per_m2", self.area_density_kg_per_m2, "at most 10 kg/m²"));
+        }
         positive("stretch_n_per_m", self.stretch_n_per_m)?;
         non_negative("compress_n_per_m", self.compress_n_per_m)?;
         non_negative("shear_n_per_m", self.shear_n_per_m)?;

@@ -229,6 +229,9 @@ fn bad_parameters_are_named() {
     let e =
         ClothModel::from_mesh(&g, &topo, &Material { compress_n_per_m: 1e9, ..Default::default() }).expect_err("M2");
     assert!(e.to_string().contains("compress_n_per_m"), "{e}");
+    let e = ClothModel::from_mesh(&g, &topo, &Material { area_density_kg_per_m2: 1e30, ..Default::default() })
+        .expect_err("unit mistake");
+    assert!(e.to_string().contains("area_density_kg_per_m2"), "{e}");
     // A vertex of no face has no mass: named as the vertex it is (it was reported as a
     // degenerate "face" of the vertex's index).
     let mut stray = g.clone();

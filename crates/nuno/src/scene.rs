@@ -184,7 +184,7 @@ pub struct SceneParams {
     /// Seconds over which the body blends from its rest pose (where garments are
     /// fitted) into the clip's first pose; the clip plays from then on. Default 1.0.
     pub blend_in_s: f32,
-    /// Clip time where playback starts (s).
+    /// Clip time where playback starts (s, finite, >= 0). Default 0.
     pub clip_start_s: f64,
     /// Past the clip's end: hold the last frame (default; capture clips do not loop
     /// seamlessly, and a jump back to the start is a teleport) or loop.
@@ -325,6 +325,12 @@ impl Scene {
         }
         if !(params.blend_in_s.is_finite() && params.blend_in_s >= 0.0) {
             return Err(SceneError::Parameter(format!("blend_in_s = {} must be >= 0", params.blend_in_s)));
+        }
+        if !(params.clip_start_s.is_finite() && params.clip_start_s >= 0.0) {
+            return Err(SceneError::Parameter(format!(
+                "clip_start_s = {} must be finite and >= 0",
+                params.clip_start_s
+            )));
         }
         params.cache.validate()?;
         let surface = BodySurface::new(&body.skin.rest)?;

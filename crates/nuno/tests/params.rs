@@ -19,6 +19,8 @@ fn absurd_scene_parameters_are_refused_by_name() {
     for (params, name) in [
         (SceneParams { collision_margin_m: 1.0, ..d }, "collision_margin_m"),
         (SceneParams { blend_in_s: f32::NAN, ..d }, "blend_in_s"),
+        (SceneParams { clip_start_s: f64::NAN, ..d }, "clip_start_s"),
+        (SceneParams { clip_start_s: -1.0, ..d }, "clip_start_s"),
         (cache(CacheParams { other_part_within_m: 5.0, ..d.cache }), "other_part_within_m"),
         (cache(CacheParams { exact_within_m: f32::NAN, ..d.cache }), "exact_within_m"),
         (cache(CacheParams { reseed_distance_m: -1.0, ..d.cache }), "reseed_distance_m"),
