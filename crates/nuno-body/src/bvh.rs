@@ -171,7 +171,7 @@ impl<'a> Tokens<'a> {
     fn offset(&mut self) -> Result<f32, BodyError> {
         let v = self.number("offset")?;
         if v.abs() > MAX_ABS_VALUE {
-            return Err(self.err(format!("offset {v} is out of range (|value| <= 1e6)")));
+            return Err(self.err(format!("offset {v} is out of range (|value| <= {MAX_ABS_VALUE:e})")));
         }
         Ok(v)
     }
@@ -323,7 +323,9 @@ impl Bvh {
                     return Err(BodyError::Bvh {
                         path: path.to_owned(),
                         line: *line,
-                        message: format!("value {tok:?} in frame {frame} is out of range (|value| <= 1e6)"),
+                        message: format!(
+                            "value {tok:?} in frame {frame} is out of range (|value| <= {MAX_ABS_VALUE:e})"
+                        ),
                     });
                 }
                 values.push(v);
