@@ -43,7 +43,27 @@ pub enum SceneError {
     /// A parameter is out of range.
     #[error("{0}")]
     Parameter(String),
+    /// A garment lies away from the body at rest (its nearest particle farther than
+    /// [`MAX_REST_GAP_M`]): not fitted to the body's rest pose, or read in the wrong
+    /// unit.
+    #[error(
+        "garment {garment}: its nearest particle is {gap_m:.3} m from the body at rest (at most {max:.1} m); fit it to the body's rest pose, or check the file's unit",
+        max = MAX_REST_GAP_M
+    )]
+    OffBody {
+        /// Which garment.
+        garment: String,
+        /// Its nearest particle's distance to the body at rest (m).
+        gap_m: f32,
+    },
 }
+
+/// The farthest a garment's nearest particle may lie from the body at rest (m). A
+/// garment is fitted to the body's rest pose, so some part of it (a waistband, a
+/// neckline, shoulders) rests on the body; one that lies wholly 10 cm away or more is
+/// a mistake, and used to fall away from the body unattached, with no word of it (a
+/// pencil skirt moved 50 m aside: "0 attached", 36 substeps a frame of free fall).
+pub const MAX_REST_GAP_M: f32 = 0.1;
 
 /// How a garment is coarsened for simulation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -652,6 +672,10 @@ fn build_garment(
             Anchor::record(&surface, view, c.triangle, c.bary, x0[i])
         })
         .collect();
+    let gap_m = anchors.iter().map(Anchor::distance).fold(f32::INFINITY, f32::min);
+    if !(gap_m <= MAX_REST_GAP_M) {
+        return Err(SceneError::OffBody { garment: name.clone(), gap_m });
+    }
     let attach: Vec<u32> = match &spec.attachment {
         Attachment::None => Vec::new(),
         Attachment::Vertices(vs) => {

@@ -31,3 +31,22 @@ fn absurd_scene_parameters_are_refused_by_name() {
     }
     assert!(CacheParams::default().validate().is_ok());
 }
+
+/// A garment that lies away from the body at rest (a file in the wrong unit, one not
+/// fitted to this body) is refused by name; it used to fall away unattached.
+#[test]
+fn a_garment_away_from_the_body_is_refused() {
+    let body = nuno::assets::default_body().expect("embedded body");
+    let mut skirt = nuno::assets::default_garment().expect("embedded skirt");
+    // A metre in front of the body.
+    for p in &mut skirt.positions {
+        p.z += 1.0;
+    }
+    let spec = GarmentSpec::new("moved skirt", skirt);
+    let Err(e) = Scene::new(body, MotionSource::Rest, vec![spec], SceneParams::default()) else {
+        panic!("a skirt a metre in front of the body was accepted");
+    };
+    let message = e.to_string();
+    assert!(matches!(e, nuno::SceneError::OffBody { gap_m, .. } if gap_m > nuno::MAX_REST_GAP_M), "{message}");
+    assert!(message.contains("garment moved skirt: its nearest particle is"), "{message}");
+}
