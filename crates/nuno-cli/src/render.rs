@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 use nuno::mesh::Vec3;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
 
@@ -21,7 +21,7 @@ pub(crate) struct RenderArgs {
     /// View: front, back, left, right, top, or an azimuth in degrees.
     #[arg(long, default_value = "front")]
     view: String,
-    /// Image height in pixels.
+    /// Image height in pixels (16 to 4096).
     #[arg(long, default_value_t = 720)]
     height: u32,
     /// One shade per face, even where the file gives vertex normals: shows the
@@ -29,6 +29,9 @@ pub(crate) struct RenderArgs {
     #[arg(long)]
     flat: bool,
 }
+
+/// Tallest image `render` draws (pixels).
+const MAX_HEIGHT_PX: u32 = 4096;
 
 const COLOURS: [[f32; 3]; 5] =
     [[0.85, 0.72, 0.62], [0.25, 0.45, 0.85], [0.85, 0.3, 0.3], [0.3, 0.7, 0.35], [0.8, 0.7, 0.2]];
@@ -40,8 +43,17 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         "left" => 90.0,
         "right" => -90.0,
         "top" => f32::NAN,
-        d => d.parse().with_context(|| format!("--view {d:?}"))?,
+        d => match d.parse::<f32>() {
+            Ok(a) if a.is_finite() => a,
+            Ok(_) => bail!("--view {d:?}: an azimuth must be a finite number of degrees"),
+            Err(e) => return Err(e).with_context(|| format!("--view {d:?}")),
+        },
     };
+    // The image and its depth buffer hold w × h ≤ 4h² pixels, 7 bytes each: 4096 keeps
+    // them under 0.5 GB (a height of 10⁵ aborted on a 30 GB image).
+    if !(16..=MAX_HEIGHT_PX).contains(&args.height) {
+        bail!("--height {} must be 16 to {MAX_HEIGHT_PX} pixels", args.height);
+    }
     let (c, s) = (azimuth.to_radians().cos(), azimuth.to_radians().sin());
     // Camera looks along −Z (front) rotated about Y; "top" looks down −Y.
     let project = |p: Vec3| -> Vec3 {
@@ -63,7 +75,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         }
     }
     let span = (hi - lo).xy().max().max(1e-6) * 1.05;
-    let h = args.height.max(16);
+    let h = args.height;
     let w = ((hi.x - lo.x) / (hi.y - lo.y).max(1e-6) * h as f32).clamp(16.0, 4.0 * h as f32) as u32;
     let scale = h as f32 / span;
     let centre = (lo + hi) * 0.5;

@@ -36,6 +36,19 @@ fn errors_name_the_problem() {
     assert!(!o.status.success() && err.contains("bad.bvh:4: unexpected end of file"), "{err}");
     let o = nuno().args(["play", "--body", "/no/body.glb", "--clip"]).arg(&bad).output().expect("runs");
     assert!(String::from_utf8_lossy(&o.stderr).contains("/no/body.glb"));
+    // `render --height 100000` aborted on a 30 GB image; `--view inf` said "Zero width
+    // not allowed".
+    let tri = bad.with_file_name("tri.obj");
+    std::fs::write(&tri, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").expect("writable");
+    for (args, says) in [
+        (["--height", "100000"], "--height 100000 must be 16 to 4096 pixels"),
+        (["--view", "inf"], "--view \"inf\": an azimuth must be a finite number of degrees"),
+    ] {
+        let o = nuno().arg("render").arg(&tri).args(args).arg("--out").arg(tri.with_extension("png")).output();
+        let o = o.expect("runs");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(says), "{args:?}: {err}");
+    }
     // A `--seconds` of NaN used to run no frames and succeed, and `play` took a negative
     // one for zero.
     let clip = nuno_testkit::shared_data("mocap/cmu-mb/09_11.bvh");
