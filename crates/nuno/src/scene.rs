@@ -679,10 +679,16 @@ fn build_garment(
     let attach: Vec<u32> = match &spec.attachment {
         Attachment::None => Vec::new(),
         Attachment::Vertices(vs) => {
+            if let Some(&v) = vs.iter().find(|&&v| v as usize >= detail.n_vertices()) {
+                return Err(SceneError::Parameter(format!(
+                    "garment {name}: attachment vertex {v} is out of range (the garment has {} vertices)",
+                    detail.n_vertices()
+                )));
+            }
             let mut out: Vec<u32> = vs
                 .iter()
                 .map(|&v| {
-                    let p = detail.positions.get(v as usize).copied().unwrap_or_else(Vec3::zeros);
+                    let p = detail.positions[v as usize];
                     (0..n as u32)
                         .min_by(|&a, &b| (x0[a as usize] - p).norm().total_cmp(&(x0[b as usize] - p).norm()))
                         .unwrap_or(0)

@@ -50,3 +50,21 @@ fn a_garment_away_from_the_body_is_refused() {
     assert!(matches!(e, nuno::SceneError::OffBody { gap_m, .. } if gap_m > nuno::MAX_REST_GAP_M), "{message}");
     assert!(message.contains("garment moved skirt: its nearest particle is"), "{message}");
 }
+
+/// Attaching a garment vertex that does not exist is an error; it used to attach the
+/// particle nearest to the origin instead.
+#[test]
+fn an_attachment_vertex_out_of_range_is_refused() {
+    let body = nuno::assets::default_body().expect("embedded body");
+    let skirt = nuno::assets::default_garment().expect("embedded skirt");
+    let n = skirt.n_vertices();
+    let mut spec = GarmentSpec::new("skirt", skirt);
+    spec.attachment = nuno::Attachment::Vertices(vec![0, n as u32]);
+    let Err(e) = Scene::new(body, MotionSource::Rest, vec![spec], SceneParams::default()) else {
+        panic!("vertex {n} of {n} accepted");
+    };
+    assert!(
+        e.to_string().contains(&format!("attachment vertex {n} is out of range (the garment has {n} vertices)")),
+        "{e}"
+    );
+}
