@@ -15,7 +15,10 @@ pub enum MeshError {
         value: [f32; 3],
     },
     /// A vertex lies farther from the origin than [`crate::MAX_COORDINATE_M`].
-    #[error("vertex {vertex} at {value:?} m lies over 10 km from the origin; check the file's unit, or fix the vertex")]
+    #[error(
+        "vertex {vertex} at {value:?} m lies over {km} km from the origin; check the file's unit, or fix the vertex",
+        km = crate::MAX_COORDINATE_M / 1000.0
+    )]
     FarVertex {
         /// Index of the vertex.
         vertex: usize,

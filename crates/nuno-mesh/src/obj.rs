@@ -67,7 +67,8 @@ pub fn parse_obj(text: &str, source: &Path, opts: ObjReadOptions) -> Result<(Pol
                     return Err(err(ln, format!("non-finite vertex coordinate {c:?}")));
                 }
                 if c.iter().any(|x| (x * scale).abs() > crate::MAX_COORDINATE_M) {
-                    return Err(err(ln, format!("vertex coordinate {c:?} lies over 10 km from the origin")));
+                    let km = crate::MAX_COORDINATE_M / 1000.0;
+                    return Err(err(ln, format!("vertex coordinate {c:?} lies over {km} km from the origin")));
                 }
                 mesh.positions.push(Vec3::new(c[0], c[1], c[2]) * scale);
             }

@@ -105,7 +105,9 @@ fn validation_names_the_element() {
 
     let mut m = quad_pair();
     m.positions[2].x = -2.0e4;
-    assert!(matches!(m.validate(), Err(MeshError::FarVertex { vertex: 2, .. })));
+    let e = m.validate().expect_err("20 km out");
+    assert!(matches!(e, MeshError::FarVertex { vertex: 2, .. }), "{e}");
+    assert!(e.to_string().starts_with("vertex 2 at [-20000.0, 0.0, 0.0] m lies over 10 km from the origin"), "{e}");
 
     let mut m = quad_pair();
     m.faces[1] = Face::Quad([1, 2, 9, 4]);
