@@ -13,7 +13,7 @@ use nuno_gpu::{GpuContext, GpuSurface};
 
 #[derive(clap::Args)]
 pub(crate) struct GpuCheckArgs {
-    /// Frames at 60 fps (the first 60 are the blend-in).
+    /// Frames at 60 fps, at least 1 (the first 60 are the blend-in).
     #[arg(long, default_value_t = 120)]
     frames: u32,
     /// Garment OBJ (repeat for several); without it, the embedded try-on scene (the
@@ -49,6 +49,10 @@ struct Compared {
 }
 
 pub(crate) fn run(args: &GpuCheckArgs) -> anyhow::Result<()> {
+    // With no frame nothing is compared, and the check would pass whatever the GPU does.
+    if args.frames == 0 {
+        bail!("--frames 0: nothing to compare; give at least one frame");
+    }
     for (name, t) in [("--position-tolerance", args.position_tolerance), ("--normal-tolerance", args.normal_tolerance)]
     {
         if !(t.is_finite() && t >= 0.0) {

@@ -36,6 +36,10 @@ fn errors_name_the_problem() {
     assert!(!o.status.success() && err.contains("bad.bvh:4: unexpected end of file"), "{err}");
     let o = nuno().args(["play", "--body", "/no/body.glb", "--clip"]).arg(&bad).output().expect("runs");
     assert!(String::from_utf8_lossy(&o.stderr).contains("/no/body.glb"));
+    // `gpu-check --frames 0` compared nothing and reported a match.
+    let o = nuno().args(["gpu-check", "--frames", "0"]).output().expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--frames 0: nothing to compare"), "{err}");
     // `render --height 100000` aborted on a 30 GB image; `--view inf` said "Zero width
     // not allowed".
     let tri = bad.with_file_name("tri.obj");
