@@ -91,7 +91,12 @@ fn makehuman_garment(file: &str) -> anyhow::Result<nuno::mesh::PolyMesh> {
 }
 
 fn main() -> anyhow::Result<()> {
-    match Args::parse().command {
+    let command = Args::parse().command;
+    // Zero runs would write tables of NaN medians that look like results.
+    if let Command::Spread { runs: 0, .. } | Command::Resolution { runs: 0, .. } = command {
+        anyhow::bail!("--runs 0: give at least one run");
+    }
+    match command {
         Command::Stability { out, quick } => stability::run(&out, quick),
         Command::Surface { out, seconds } => surface::run(&out, seconds),
         Command::Spread { out, runs, offset_ms } => spread::run(&out, runs, offset_ms),
