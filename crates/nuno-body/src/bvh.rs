@@ -299,34 +299,18 @@ impl Bvh {
                     message: format!("file ends after {frame} of {n_frames} frames"),
                 });
             };
+            let at = |message: String| BodyError::Bvh { path: path.to_owned(), line: *line, message };
             if toks.len() != n_channels {
-                return Err(BodyError::Bvh {
-                    path: path.to_owned(),
-                    line: *line,
-                    message: format!("frame {frame} has {} values, expected {n_channels}", toks.len()),
-                });
+                return Err(at(format!("frame {frame} has {} values, expected {n_channels}", toks.len())));
             }
             for tok in toks {
-                let v: f32 = tok.parse().map_err(|_| BodyError::Bvh {
-                    path: path.to_owned(),
-                    line: *line,
-                    message: format!("bad value {tok:?} in frame {frame}"),
-                })?;
+                let v: f32 = tok.parse().map_err(|_| at(format!("bad value {tok:?} in frame {frame}")))?;
                 if !v.is_finite() {
-                    return Err(BodyError::Bvh {
-                        path: path.to_owned(),
-                        line: *line,
-                        message: format!("non-finite value {tok:?} in frame {frame}"),
-                    });
+                    return Err(at(format!("non-finite value {tok:?} in frame {frame}")));
                 }
                 if v.abs() > MAX_ABS_VALUE {
-                    return Err(BodyError::Bvh {
-                        path: path.to_owned(),
-                        line: *line,
-                        message: format!(
-                            "value {tok:?} in frame {frame} is out of range (|value| <= {MAX_ABS_VALUE:e})"
-                        ),
-                    });
+                    let bound = format!("|value| <= {MAX_ABS_VALUE:e}");
+                    return Err(at(format!("value {tok:?} in frame {frame} is out of range ({bound})")));
                 }
                 values.push(v);
             }
