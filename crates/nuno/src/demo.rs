@@ -20,17 +20,18 @@ pub enum DemoError {
     /// Writing a frame failed.
     #[error(transparent)]
     Mesh(#[from] nuno_mesh::MeshError),
-    /// A setting out of its range.
-    #[error("demo setting {name} = {value}: expected {expected}")]
-    Parameter {
-        /// The setting.
-        name: &'static str,
-        /// Its value.
-        value: u64,
-        /// What it should be.
-        expected: &'static str,
-    },
+    /// [`SphereDemo::particles`] out of its range.
+    #[error(
+        "demo setting particles = {0}: expected {min} to {max} (a 3 × 3 to a 100 × 100 sheet)",
+        min = MIN_DEMO_PARTICLES,
+        max = MAX_DEMO_PARTICLES
+    )]
+    Particles(u32),
 }
+
+/// Fewest particles [`SphereDemo`] takes: a 3 × 3 sheet, the smallest grid the scene
+/// builds.
+pub const MIN_DEMO_PARTICLES: u32 = 9;
 
 /// Most particles [`SphereDemo`] takes: a 100 × 100 sheet. An RK4 frame costs about
 /// N^1.5 (the substeps grow as √N): 3,025 particles take some 20 ms per frame on a
@@ -41,7 +42,8 @@ pub const MAX_DEMO_PARTICLES: u32 = 10_000;
 /// Settings of the sphere demo: a sheet dropped onto a sphere.
 #[derive(Clone, Debug)]
 pub struct SphereDemo {
-    /// Particles (about; rounded to a square grid), 9 to [`MAX_DEMO_PARTICLES`].
+    /// Particles (about; rounded to a square grid), [`MIN_DEMO_PARTICLES`] to
+    /// [`MAX_DEMO_PARTICLES`].
     /// Default 289 (the paper's scale).
     pub particles: u32,
     /// Frames to simulate at 60 fps. Default 180 (3 s).
@@ -99,12 +101,8 @@ pub struct DemoRun {
 impl SphereDemo {
     /// Runs the demo; `on_frame(k)` is called after each frame (for progress bars).
     pub fn run(&self, mut on_frame: impl FnMut(u32)) -> Result<DemoRun, DemoError> {
-        if !(9..=MAX_DEMO_PARTICLES).contains(&self.particles) {
-            return Err(DemoError::Parameter {
-                name: "particles",
-                value: u64::from(self.particles),
-                expected: "9 to 10,000 (a 3 × 3 to a 100 × 100 sheet)",
-            });
+        if !(MIN_DEMO_PARTICLES..=MAX_DEMO_PARTICLES).contains(&self.particles) {
+            return Err(DemoError::Particles(self.particles));
         }
         let config = SceneConfig::with_particles(SceneKind::SphereDrape, self.particles);
         let mut scene = scenes::build(&config, &self.material, &self.params)?;
