@@ -48,8 +48,8 @@ fn errors_name_the_problem() {
         (["--height", "100000"], "--height 100000 must be 16 to 4096 pixels"),
         (["--view", "inf"], "--view \"inf\": an azimuth must be a finite number of degrees"),
     ] {
-        let o = nuno().arg("render").arg(&tri).args(args).arg("--out").arg(tri.with_extension("png")).output();
-        let o = o.expect("runs");
+        let png = tri.with_extension("png");
+        let o = nuno().arg("render").arg(&tri).args(args).arg("--out").arg(&png).output().expect("runs");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success() && err.contains(says), "{args:?}: {err}");
     }

@@ -62,7 +62,8 @@ pub enum SceneError {
 /// garment is fitted to the body's rest pose, so some part of it (a waistband, a
 /// neckline, shoulders) rests on the body; one that lies wholly 10 cm away or more is
 /// a mistake, and used to fall away from the body unattached, with no word of it (a
-/// pencil skirt moved 50 m aside: "0 attached", 36 substeps a frame of free fall).
+/// MakeHuman pencil skirt shifted 5 m, which `nuno simulate --units auto` then read as
+/// centimetres, 0.18 m from the body: "0 attached", 36 substeps a frame of free fall).
 pub const MAX_REST_GAP_M: f32 = 0.1;
 
 /// How a garment is coarsened for simulation.
