@@ -8,7 +8,7 @@ const ALTERNATE_EDGE_M: f32 = 0.05;
 
 /// How far from a point's nearest vertex a vertex must be to stand for another body
 /// part (m): three body edges, beyond the one-ring and the second ring's hint.
-const OTHER_PART_APART_M: f32 = 0.03;
+pub const OTHER_PART_APART_M: f32 = 0.03;
 
 /// The largest [`CacheParams::other_part_within_m`] (m): a limb's width. The grid
 /// query's cost grows with the cube of its reach; a larger setting is taken as this.

@@ -56,11 +56,12 @@ pub trait BodyProbe {
         f32::INFINITY
     }
     /// A second opinion on `p`, asked only before a vertex is pushed out of the body
-    /// (rare): the body near `p` found without a walk's start, e.g. from the body
-    /// vertex nearest to it. A walk ends at a local minimum, and where two sheets of
-    /// the body lie close (a skinned ankle folding into itself) it can end on the far
-    /// one and read a point inside that is outside the nearer. The nearer of the two
-    /// answers is taken. Default: none.
+    /// and where a wrinkle over 4 mm high is found outside (both rare): the body near
+    /// `p` found without a walk's start, e.g. from the body vertex nearest to it. A walk
+    /// ends at a local minimum, and where two sheets of the body lie close (a skinned
+    /// ankle folding into itself, the thighs at the crotch) it can end on the far one
+    /// and read a point inside that is outside the nearer, or the other way round. The
+    /// nearer of the two answers is taken. Default: none.
     fn second_opinion(&mut self, p: Vec3) -> Option<ProbeAnswer> {
         let _ = p;
         None
@@ -168,6 +169,10 @@ pub struct ClearanceStats {
     /// Pushes about to be made that [`BodyProbe::second_opinion`] answered nearer (and
     /// so decided, pushed or not).
     pub second_opinions: usize,
+    /// Probes of wrinkles over 4 mm high, found outside by every walk, that
+    /// [`BodyProbe::second_opinion`] answered nearer (inside another body part, or
+    /// nearer outside).
+    pub second_opinions_outside: usize,
 }
 
 /// Per-detail-vertex height floors that clear the body, with the state carried across
@@ -334,8 +339,13 @@ impl Penetration {
     /// corners give) exceeds `h + margin` is clear without a probe: the ball of
     /// radius `D` around its base point holds no body. A probe's `D` can be too long (a
     /// walk ends at a local minimum), so heights over 4 mm need 1 cm more, and there a
-    /// probe that finds the point outside is repeated from each corner of its patch.
-    /// The rest are probed.
+    /// probe that finds the point outside is repeated from each corner of its patch,
+    /// then asked for [`BodyProbe::second_opinion`]. The rest are probed.
+    ///
+    /// The second opinion there is for a wrinkle that rises towards another body part
+    /// than its patch rests on: on the pants in CMU 02_01 a wrinkle 9 mm high on a leg
+    /// rose across a 1 cm gap and ended 2.8 mm inside the body part facing it, every
+    /// walk (all begun on the part it rests on) finding it 3.8 mm outside.
     ///
     /// Measured on the blouse in the walk (CMU 02_01, `crates/nuno/tests/surface_real.rs`):
     /// most detail vertices found inside after the wrinkle step had a base point outside
@@ -386,6 +396,7 @@ impl Penetration {
             // from each corner of its patch, keeping the nearest answer: a single walk's
             // local minimum is what let these wrinkles through the ball test.
             let corners = if h > SLACK_FROM_M { patch } else { None };
+            let mut second_opinions = 0;
             let mut probe_at = |q: Vec3, hint: &mut ProbeHint| {
                 let mut best = probe.probe(q, hint, hint.vertex);
                 if best.signed_distance < margin {
@@ -406,6 +417,14 @@ impl Penetration {
                         (best, *hint) = (a, h2);
                     }
                 }
+                // Every walk above began on the patch's own body part.
+                if corners.is_some()
+                    && let Some(other) = probe.second_opinion(q)
+                    && other.signed_distance.abs() < best.signed_distance.abs()
+                {
+                    second_opinions += 1;
+                    best = other;
+                }
                 best
             };
             stats.probed += 1;
@@ -423,6 +442,7 @@ impl Penetration {
                 h = (h - (margin - ans.signed_distance) / gain.max(0.25) - 1e-5).max(floor);
                 ans = probe_at(p + h * n, &mut hint);
             }
+            stats.second_opinions_outside += second_opinions;
             if ans.signed_distance < margin
                 && let Some(other) = probe.second_opinion(p + h * n)
                 && other.signed_distance.abs() < ans.signed_distance.abs()

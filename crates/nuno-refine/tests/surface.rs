@@ -421,3 +421,79 @@ fn a_push_out_of_the_body_waits_for_a_second_opinion() {
     assert_eq!(pushed[1].0, 0, "with it, nothing is pushed: {pushed:?}");
     assert_eq!(pushed[1].1, pushed[0].0, "each push was reconsidered: {pushed:?}");
 }
+
+/// Two body parts: the one the cloth rests on (a plane `gap` beneath it, all the walks
+/// find) and a ball on the other side (a thigh facing the other), which only the second opinion,
+/// when given, sees.
+struct TwoParts {
+    own_point: Vec3,
+    up: Vec3,
+    other: Ball,
+    opinion: bool,
+}
+
+impl BodyProbe for TwoParts {
+    fn seed(&self, _: u32) -> u32 {
+        0
+    }
+    fn probe(&mut self, p: Vec3, _: &mut ProbeHint, _: u32) -> ProbeAnswer {
+        ProbeAnswer { signed_distance: (p - self.own_point).dot(&self.up), normal: self.up }
+    }
+    fn second_opinion(&mut self, p: Vec3) -> Option<ProbeAnswer> {
+        let mut hint = ProbeHint::NONE;
+        let own = self.probe(p, &mut hint, 0);
+        let other = self.other.probe(p, &mut hint, 0);
+        let nearer = if other.signed_distance.abs() < own.signed_distance.abs() { other } else { own };
+        self.opinion.then_some(nearer)
+    }
+}
+
+#[test]
+fn a_tall_wrinkle_into_another_body_part_is_cleared_by_the_second_opinion() {
+    // The cloth rests 3 mm over one body part; another (a ball) lies 1 cm off its other
+    // side, where its normals face, as one thigh faces the other through the pants.
+    // Wrinkles 3 cm high would carry vertices into the ball, and every walk, begun on
+    // the part the cloth rests on, reads them outside.
+    let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
+    let (tess, s) = check(&grid, TessellationParams::default());
+    let mid = s.positions[tess.n_coarse() / 2];
+    let up = s.normals[tess.n_coarse() / 2];
+    let params = PenetrationParams::default();
+    let heights = vec![0.03f32; tess.n_detail()];
+    let mut worst = Vec::new();
+    for opinion in [false, true] {
+        let other = Ball { center: mid + (0.1 + 0.01) * up, radius: 0.1, probes: 0, travel: f32::INFINITY };
+        let mut probe = TwoParts { own_point: mid - 0.003 * up, up, other, opinion };
+        let dist = vec![0.003f32; tess.n_coarse()];
+        let mut pen = Penetration::new(&tess);
+        pen.run(&tess, &s, &dist, &mut probe, &params).expect("runs");
+        let stats = pen.clear(&tess, &s, &heights, &mut probe, &params).expect("clears");
+        println!("second opinion {opinion}: {stats:?}");
+        let mut h = heights.clone();
+        let mut offset = vec![Vec3::zeros(); tess.n_detail()];
+        for c in pen.clearances() {
+            h[c.vertex as usize] = c.height_m;
+            offset[c.vertex as usize] = c.offset;
+        }
+        let ball = &probe.other;
+        let deepest = (0..tess.n_detail())
+            .map(|d| (s.positions[d] + h[d] * s.normals[d] + offset[d] - ball.center).norm() - ball.radius)
+            .fold(f32::INFINITY, f32::min);
+        worst.push(deepest);
+        if opinion {
+            assert!(stats.second_opinions_outside > 0 && stats.lowered > 0, "{stats:?}");
+            // Away from the ball the wrinkles stay.
+            let kept = h.iter().filter(|&&x| x == 0.03).count();
+            assert!(kept > tess.n_detail() / 2, "{kept} of {} heights kept", tess.n_detail());
+        } else {
+            assert_eq!(stats.second_opinions_outside, 0, "{stats:?}");
+        }
+    }
+    println!(
+        "deepest into the other part: {:.1} mm without the second opinion, {:.1} mm with it",
+        -1e3 * worst[0],
+        -1e3 * worst[1]
+    );
+    assert!(worst[0] < -0.01, "without it the wrinkles stand in the other part: {worst:?}");
+    assert!(worst[1] > params.margin_m - 2e-4, "with it they are lowered out of it: {worst:?}");
+}

@@ -6,8 +6,8 @@
 use nuno_coarse::ClothModel;
 use nuno_mesh::{Face, PolyMesh, Vec3};
 use nuno_proximity::{
-    BodySurface, BodyView, InsideTest, TRACKED_WALK_STEPS, VertexGrid, locate, locate_tracked, or_nearer_around,
-    triangle_normals, walk_from,
+    BodySurface, BodyView, InsideTest, OTHER_PART_APART_M, TRACKED_WALK_STEPS, VertexGrid, locate, locate_tracked,
+    or_nearer_around, triangle_normals, walk_from,
 };
 use nuno_refine::{
     BodyProbe, ClearanceStats, Penetration, PenetrationParams, PenetrationStats, PnSurface, ProbeAnswer, ProbeHint,
@@ -82,12 +82,13 @@ pub struct BodyContext<'a> {
     pub body_travel_m: f32,
     /// A grid of the collision surface's vertices (`nuno_proximity::NearestCache::grid`;
     /// positions from this frame or the frame's start), for the probes' second opinion
-    /// before a push; `None` for none.
+    /// (before a push, and on wrinkles over 4 mm found outside); `None` for none.
     pub grid: Option<&'a VertexGrid>,
 }
 
-/// How far from a point to be pushed the second opinion looks for its nearest body
-/// vertex in [`BodyContext::grid`] (m): a few vertex spacings and a frame's travel.
+/// How far from a point the second opinion looks for its nearest body vertex, and for
+/// the nearest one a body part away, in [`BodyContext::grid`] (m): a few vertex
+/// spacings and a frame's travel.
 const SECOND_OPINION_REACH_M: f32 = 0.05;
 
 /// Steps of the second opinion's walk from that vertex, on this frame's body: the grid
@@ -136,8 +137,18 @@ impl BodyProbe for WalkProbe<'_> {
     fn second_opinion(&mut self, p: Vec3) -> Option<ProbeAnswer> {
         let (surface, view) = (self.body.surface, &self.body.view);
         let reach2 = SECOND_OPINION_REACH_M * SECOND_OPINION_REACH_M;
-        let (v, _) = self.body.grid?.nearest_within(p, reach2)?;
-        let c = locate(surface, view, p, [v, v], SECOND_OPINION_WALK_STEPS, self.body.inside_test);
+        let grid = self.body.grid?;
+        let (v, _) = grid.nearest_within(p, reach2)?;
+        let mut c = locate(surface, view, p, [v, v], SECOND_OPINION_WALK_STEPS, self.body.inside_test);
+        // Where two body parts face each other across a gap narrower than their vertex
+        // spacing, the nearest vertex can lie on either: the nearest one a body part
+        // away is looked at too, and the nearer answer wins.
+        let at = view.position(v);
+        let apart2 = OTHER_PART_APART_M * OTHER_PART_APART_M;
+        if let Some((w, _)) = grid.nearest_within_where(p, reach2, |_, q| (q - at).norm_squared() > apart2) {
+            let (end, _) = walk_from(surface, view, p, w, SECOND_OPINION_WALK_STEPS);
+            c = or_nearer_around(surface, view, p, c, end, self.body.inside_test);
+        }
         Some(ProbeAnswer { signed_distance: c.signed_distance, normal: c.normal })
     }
 }
@@ -347,4 +358,59 @@ impl GarmentSurface {
 /// Refinement and wrinkle errors (one type, `nuno_refine::RefineError`) as scene errors.
 fn refine_err(e: nuno_refine::RefineError) -> SceneError {
     SceneError::Parameter(format!("surface: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use nuno_mesh::shapes::uv_sphere;
+    use nuno_proximity::Oracle;
+
+    use super::*;
+
+    #[test]
+    fn the_second_opinion_looks_a_body_part_away() {
+        // Two body parts: A, coarse (edges ~5 cm), and B, dense, facing it. The point
+        // is 1 cm inside one of A's faces and 1.5 cm outside B, so its nearest body
+        // vertex is B's and a walk from there stays on B: as a wrinkle that rose across
+        // the gap between two thighs.
+        let a = uv_sphere(Vec3::zeros(), 0.1, 12, 6);
+        let top = [a.positions[0], a.positions[1], a.positions[2]];
+        let centroid = (top[0] + top[1] + top[2]) / 3.0;
+        let out = (top[1] - top[0]).cross(&(top[2] - top[0])).normalize();
+        let out = if out.dot(&centroid) > 0.0 { out } else { -out };
+        let p = centroid - 0.01 * out;
+        let b = uv_sphere(p + (0.015 + 0.05) * out, 0.05, 48, 24);
+        let na = a.positions.len();
+        let mut body = a;
+        body.positions.extend(&b.positions);
+        body.faces.extend(b.faces.iter().map(|f| {
+            let mut f = *f;
+            f.vertices_mut().iter_mut().for_each(|v| *v += na as u32);
+            f
+        }));
+        let surface = BodySurface::new(&body).expect("two closed parts");
+        let view = BodyView::still(&body.positions);
+        let truth = Oracle::new(&surface, &body.positions).expect("oracle").query(p);
+        assert!(truth.inside && (truth.distance - 0.01).abs() < 1e-3, "{truth:?}");
+        let mut grid = VertexGrid::default();
+        grid.rebuild(surface.vertices(), &view);
+        let (v, d2) = grid.nearest_within(p, 1.0).expect("a vertex");
+        assert!(v as usize >= na && d2.sqrt() < SECOND_OPINION_REACH_M, "the nearest vertex is B's: {v}");
+        let mut normals = Vec::new();
+        triangle_normals(&surface, &view, &mut normals);
+        let body = BodyContext {
+            surface: &surface,
+            view,
+            nearest: &[],
+            other_parts: &[],
+            coarse_distance: &[],
+            inside_test: InsideTest::PseudoNormal,
+            body_travel_m: f32::INFINITY,
+            grid: Some(&grid),
+        };
+        let mut probe = WalkProbe { body, normals: &normals, other_of_seed: &[] };
+        let answer = probe.second_opinion(p).expect("the grid holds the body");
+        assert!((answer.signed_distance + 0.01).abs() < 1e-3, "1 cm inside A: {answer:?}");
+        assert!(answer.normal.dot(&out) > 0.99, "A's face normal: {answer:?}");
+    }
 }
