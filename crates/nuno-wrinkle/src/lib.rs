@@ -25,6 +25,10 @@
 //!    smaller magnitude, in the direction of `vf` (up when pushed, down when pulled).
 //!    A pushed vertex rises by at most the length still missing around it and settles
 //!    back by any excess, so a still garment comes to rest (settled by a held strip).
+//!    Where eq. 10's sum disagrees with the missing length, the paper leaves the
+//!    vertex where it is; a pushed one rises by eq. 12's step instead
+//!    ([`WrinkleParams::pushed_rise_despite_sign`]: eq. 10's force differences froze
+//!    the middle of a squeeze on real garments).
 //! 4. **Penetration (M8)**: the floors from `nuno-refine` (`h ≥ floor`).
 //! 5. **Constraints (M12)** in the paper's order: `h ≥ 0`; no detail edge longer than
 //!    its rest length plus [`WrinkleParams::stretch_allowance`] (the gap closes from

@@ -40,6 +40,24 @@ pub struct WrinkleParams {
     /// restore an edge's length (judged on the wrinkled surface, the still compressed
     /// strip kept cycling by 1.2 mm per frame).
     pub deficit_from_compressed: bool,
+    /// Eq. 11 for a *pushed* vertex (`vf > 0`) with length missing (`ΔL_required > 0`)
+    /// whose `ΔL_expected` (eq. 10) has the other sign: rise by eq. 12's step, at most
+    /// the missing length (true, the default), or stay (false, the paper's "else 0").
+    ///
+    /// Eq. 10 reads the sign of a height change from force differences alone: a vertex
+    /// lower than a neighbour with less force counts that edge as shortening. Where the
+    /// pushing force is nearly even those differences are small and their sum points
+    /// either way, so a vertex in the middle of a squeeze may never rise. Counted on
+    /// the long skirt in CMU 02_01, over the detail vertices along coarse edges still
+    /// over 5% short: 44% had `vf > 0` and length missing but a disagreeing
+    /// `ΔL_expected` (the largest group; 41% rose and M12 lowered them). With the last
+    /// pose held for three seconds, 45% (skirt) and 56% (pants) of the coarse edges
+    /// compressed by 6–25% stayed over 5% short; with this rule 14% and 35%. In the
+    /// walk (`crates/nuno/tests/surface_real.rs`) the compressed-edge samples within
+    /// 5% of rest went 65% → 75% (skirt) and 61% → 72% (pants), the compressed strip
+    /// from 4.3% to 2.3% short. Pulled vertices still follow eq. 11 to the letter,
+    /// and M12 still bounds every detail edge.
+    pub pushed_rise_despite_sign: bool,
     /// The fold guard (ours, after M12): a displaced detail triangle keeps at least this
     /// fraction of its PN base area, measured along the base triangle's normal, or its
     /// heights are lowered towards their floors until it does. `None` turns the guard
@@ -69,6 +87,7 @@ impl Default for WrinkleParams {
             length_passes: 2,
             h_normal_m: 0.004,
             deficit_from_compressed: true,
+            pushed_rise_despite_sign: true,
             min_area_ratio: Some(0.1),
         }
     }
@@ -268,6 +287,12 @@ impl Wrinkles {
         &self.rest_edge
     }
 
+    /// Rest length per detail edge (m, in the order of `Tessellation::detail_edges`):
+    /// what M12's edge limit allows, plus [`WrinkleParams::stretch_allowance`].
+    pub fn detail_rest_lengths(&self) -> &[f32] {
+        &self.rest_detail
+    }
+
     /// Heights `h_i` (m).
     pub fn heights(&self) -> &[f32] {
         &self.h
@@ -455,7 +480,14 @@ impl Wrinkles {
             // gain, so zero expected change with length missing is an unbounded step
             // (capped at MAX_LENGTH_STEP_M so that eq. 11 alone stays finite).
             let agree = if required > 0.0 { expected >= 0.0 } else { required < 0.0 && expected < 0.0 };
-            let by_length = if agree { (required / expected).abs().min(MAX_LENGTH_STEP_M) } else { 0.0 };
+            let by_length = if agree {
+                (required / expected).abs().min(MAX_LENGTH_STEP_M)
+            } else if params.pushed_rise_despite_sign && vf_i > 0.0 && required > 0.0 {
+                // Left to eq. 12's step and the missing length below.
+                MAX_LENGTH_STEP_M
+            } else {
+                0.0
+            };
             let by_force = (k * vf_i * dt_s).abs();
             let magnitude = if params.limit_by_force {
                 if by_force < by_length {

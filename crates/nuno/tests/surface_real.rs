@@ -123,28 +123,34 @@ fn detail_surfaces_on_real_motion() {
     // 180 per frame, over every bound. FIXME(acceptance): the issue asks for 2 mm
     // everywhere and all samples.
     let cases: &[(&str, &str, f64, f32, f64, f64, f64)] = &[
-        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.001, 0.50, 1.5),
+        // Length within 5%: 75.1% today, 65.4% before pushed vertices rose where eq. 10
+        // disagrees (`WrinkleParams::pushed_rise_despite_sign`); the bounds below were
+        // raised with it (0.50 / 0.46 / 0.44 / 0.38 / 0.33 / 0.30 before).
+        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.001, 0.60, 1.5),
         // The pants at the issue's 2 mm since the probes' second opinion before a push:
         // a cuff vertex at the ankle was pushed 3.6 mm into the body in the blend-in,
         // its walk having ended on a second sheet of the skinned ankle
-        // (docs/surface.md).
-        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.46, 2.0),
+        // (docs/surface.md). With pushed vertices rising where eq. 10 disagrees, a
+        // wrinkle 9 mm high on a leg rose across a 1 cm gap 2.8 mm into the body part facing it until
+        // the final check asked the second opinion for tall wrinkles found outside.
+        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.57, 2.0),
         // The share bound (0.080% today, 0.078% before the fold guard) fails without
         // the probes' third start on the particle's other body part (0.127%).
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 21.0, 0.10, 0.44, 40.0),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 21.0, 0.10, 0.50, 40.0),
         // The dance tears the long skirt (`FrameStats::overstretched`); its coarse
         // particles reach 47–74 mm deep over seven runs a fraction of a millisecond
         // apart (docs/pipeline.md), and this one run's detail surface follows them.
         // Since the strain limiter's 24 passes (8 before), over four such runs: shares
         // 0.074–0.129% (0.064–0.072%), folds 49–63 per frame (32–36), length 45.5–52.0%
-        // (52.8–53.5%), deepest 51–98 mm (94–156 mm).
-        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 2.0, 225.0, 0.16, 0.38, 80.0),
+        // (52.8–53.5%), deepest 51–98 mm (94–156 mm). Pushed vertices rising where
+        // eq. 10 disagrees: folds 63 → 71 per frame in this run, length 45.5 → 49.9%.
+        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 2.0, 225.0, 0.16, 0.40, 95.0),
         // The coarse pants tear in this dance (strain 100–200% from frame 125 on), and
         // torn particles land anywhere.
-        ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0, 71.0, 0.20, 0.33, 110.0),
+        ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0, 71.0, 0.20, 0.39, 110.0),
         // Folds per frame over four runs 54–86 since the strain limiter's 24 passes
         // (47–62 before).
-        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 77.0, 0.17, 0.30, 90.0),
+        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 77.0, 0.17, 0.39, 90.0),
     ];
     for &(clip, garment, seconds, depth_bound, share_bound, length_bound, fold_bound) in cases {
         let o = run(clip, garment, seconds);
