@@ -333,10 +333,7 @@ fn wrinkle_heights_are_cleared_where_the_normal_faces_the_body() {
     // face: first 1 cm above it (the heights would carry vertices into the ball), then
     // pressed 5 mm through it (no height along n_i can clear that; raising only goes
     // deeper).
-    let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
-    let (tess, s) = check(&grid, TessellationParams::default());
-    let mid = s.positions[tess.n_coarse() / 2];
-    let up = s.normals[tess.n_coarse() / 2];
+    let (grid, tess, s, mid, up) = flat_cloth();
     let params = PenetrationParams::default();
     for gap in [0.01f32, -0.005] {
         let mut ball = Ball { center: mid + (0.1 + gap) * up, radius: 0.1, probes: 0, travel: f32::INFINITY };
@@ -347,12 +344,7 @@ fn wrinkle_heights_are_cleared_where_the_normal_faces_the_body() {
         let heights = vec![0.03f32; tess.n_detail()];
         let stats = pen.clear(&tess, &s, &heights, &mut ball, &params).expect("clears");
         println!("gap {gap}: {run:?}\n{stats:?}");
-        let mut h = heights.clone();
-        let mut offset = vec![Vec3::zeros(); tess.n_detail()];
-        for c in pen.clearances() {
-            h[c.vertex as usize] = c.height_m;
-            offset[c.vertex as usize] = c.offset;
-        }
+        let (h, offset) = cleared(&pen, &heights);
         let mut worst = f32::INFINITY;
         for d in 0..tess.n_detail() {
             let p = s.positions[d] + h[d] * s.normals[d] + offset[d];
@@ -401,10 +393,7 @@ fn a_push_out_of_the_body_waits_for_a_second_opinion() {
     // by more than the 2 mm margin. A probe that reads it inside a sheet 4 mm farther
     // (the walk ended on a far sheet, as on CMU 02_01's skinned ankle) pushes it,
     // unless the second opinion, nearer, says it is out.
-    let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
-    let (tess, s) = check(&grid, TessellationParams::default());
-    let mid = s.positions[tess.n_coarse() / 2];
-    let up = s.normals[tess.n_coarse() / 2];
+    let (grid, tess, s, mid, up) = flat_cloth();
     let params = PenetrationParams::default();
     let mut pushed = Vec::new();
     for opinion in [false, true] {
@@ -454,10 +443,7 @@ fn a_tall_wrinkle_into_another_body_part_is_cleared_by_the_second_opinion() {
     // side, where its normals face, as one thigh faces the other through the pants.
     // Wrinkles 3 cm high would carry vertices into the ball, and every walk, begun on
     // the part the cloth rests on, reads them outside.
-    let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
-    let (tess, s) = check(&grid, TessellationParams::default());
-    let mid = s.positions[tess.n_coarse() / 2];
-    let up = s.normals[tess.n_coarse() / 2];
+    let (_, tess, s, mid, up) = flat_cloth();
     let params = PenetrationParams::default();
     let heights = vec![0.03f32; tess.n_detail()];
     let mut worst = Vec::new();
@@ -469,12 +455,7 @@ fn a_tall_wrinkle_into_another_body_part_is_cleared_by_the_second_opinion() {
         pen.run(&tess, &s, &dist, &mut probe, &params).expect("runs");
         let stats = pen.clear(&tess, &s, &heights, &mut probe, &params).expect("clears");
         println!("second opinion {opinion}: {stats:?}");
-        let mut h = heights.clone();
-        let mut offset = vec![Vec3::zeros(); tess.n_detail()];
-        for c in pen.clearances() {
-            h[c.vertex as usize] = c.height_m;
-            offset[c.vertex as usize] = c.offset;
-        }
+        let (h, offset) = cleared(&pen, &heights);
         let ball = &probe.other;
         let deepest = (0..tess.n_detail())
             .map(|d| (s.positions[d] + h[d] * s.normals[d] + offset[d] - ball.center).norm() - ball.radius)
@@ -496,4 +477,24 @@ fn a_tall_wrinkle_into_another_body_part_is_cleared_by_the_second_opinion() {
     );
     assert!(worst[0] < -0.01, "without it the wrinkles stand in the other part: {worst:?}");
     assert!(worst[1] > params.margin_m - 2e-4, "with it they are lowered out of it: {worst:?}");
+}
+
+/// A flat 0.6 × 0.6 m cloth of 6 × 6 quads, tessellated, with its middle coarse vertex's
+/// position and normal.
+fn flat_cloth() -> (PolyMesh, Tessellation, PnSurface, Vec3, Vec3) {
+    let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
+    let (tess, s) = check(&grid, TessellationParams::default());
+    let (mid, up) = (s.positions[tess.n_coarse() / 2], s.normals[tess.n_coarse() / 2]);
+    (grid, tess, s, mid, up)
+}
+
+/// Heights and offsets after [`Penetration::clear`]'s clearances.
+fn cleared(pen: &Penetration, heights: &[f32]) -> (Vec<f32>, Vec<Vec3>) {
+    let mut h = heights.to_vec();
+    let mut offset = vec![Vec3::zeros(); heights.len()];
+    for c in pen.clearances() {
+        h[c.vertex as usize] = c.height_m;
+        offset[c.vertex as usize] = c.offset;
+    }
+    (h, offset)
 }

@@ -370,16 +370,23 @@ mod tests {
     #[test]
     fn the_second_opinion_looks_a_body_part_away() {
         // Two body parts: A, coarse (edges ~5 cm), and B, dense, facing it. The point
-        // is 1 cm inside one of A's faces and 1.5 cm outside B, so its nearest body
+        // is 1 cm inside one of A's faces and 1.5 cm outside B (radius 5 cm, centred
+        // 6.5 cm out along the face's normal), so its nearest body
         // vertex is B's and a walk from there stays on B: as a wrinkle that rose across
         // the gap between two thighs.
         let a = uv_sphere(Vec3::zeros(), 0.1, 12, 6);
-        let top = [a.positions[0], a.positions[1], a.positions[2]];
-        let centroid = (top[0] + top[1] + top[2]) / 3.0;
-        let out = (top[1] - top[0]).cross(&(top[2] - top[0])).normalize();
-        let out = if out.dot(&centroid) > 0.0 { out } else { -out };
-        let p = centroid - 0.01 * out;
-        let b = uv_sphere(p + (0.015 + 0.05) * out, 0.05, 48, 24);
+        // A's face on the +x side: the point lies 1 cm behind its middle.
+        let face = a.faces.iter().map(|f| f.vertices().iter().map(|&v| a.positions[v as usize]).collect::<Vec<_>>());
+        let (mid, out) = face
+            .map(|c| {
+                let mid = c.iter().sum::<Vec3>() / c.len() as f32;
+                (mid, (c[1] - c[0]).cross(&(c[2] - c[0])).normalize())
+            })
+            .max_by(|x, y| x.0.x.total_cmp(&y.0.x))
+            .expect("faces");
+        let out = out * out.dot(&mid).signum();
+        let p = mid - 0.01 * out;
+        let b = uv_sphere(p + 0.065 * out, 0.05, 48, 24);
         let na = a.positions.len();
         let mut body = a;
         body.positions.extend(&b.positions);
