@@ -371,9 +371,9 @@ mod tests {
     fn the_second_opinion_looks_a_body_part_away() {
         // Two body parts: A, coarse (edges ~5 cm), and B, dense, facing it. The point
         // is 1 cm inside one of A's faces and 1.5 cm outside B (radius 5 cm, centred
-        // 6.5 cm out along the face's normal), so its nearest body
-        // vertex is B's and a walk from there stays on B: as a wrinkle that rose across
-        // the gap between two thighs.
+        // 6.5 cm out along the face's normal), so its nearest body vertex is B's and a
+        // walk from there stays on B: as a wrinkle that rose across the gap between
+        // two body parts.
         let a = uv_sphere(Vec3::zeros(), 0.1, 12, 6);
         // A's face on the +x side: the point lies 1 cm behind its middle.
         let face = a.faces.iter().map(|f| f.vertices().iter().map(|&v| a.positions[v as usize]).collect::<Vec<_>>());
