@@ -97,11 +97,26 @@ pub struct PenetrationParams {
     /// centimetre-high spike. Past this the vertex is left where the cap puts it and
     /// counted in [`PenetrationStats::unresolved`].
     pub max_raise_m: f32,
+    /// [`Penetration::clear`] asks [`BodyProbe::second_opinion`] on every wrinkle over
+    /// 4 mm high that the walks find outside (true, the default), or only before a push
+    /// (false). Measured on CMU 02_01 (docs/surface.md): the walking pants' deepest
+    /// detail vertex 0.0 mm with it, 2.8 mm without (a wrinkle rising across the gap
+    /// between two body parts); the try-on of pants and blouse spends 17.4 ms per frame
+    /// in detail collision with it, about 13 ms without (+21% of its frame). A loose
+    /// garment far from other body parts can turn it off.
+    pub second_opinion_on_tall_wrinkles: bool,
 }
 
 impl Default for PenetrationParams {
     fn default() -> Self {
-        PenetrationParams { margin_m: 0.002, touch_m: 0.005, cell_slack: 0.25, iterations: 3, max_raise_m: 0.03 }
+        PenetrationParams {
+            margin_m: 0.002,
+            touch_m: 0.005,
+            cell_slack: 0.25,
+            iterations: 3,
+            max_raise_m: 0.03,
+            second_opinion_on_tall_wrinkles: true,
+        }
     }
 }
 
@@ -340,7 +355,8 @@ impl Penetration {
     /// radius `D` around its base point holds no body. A probe's `D` can be too long (a
     /// walk ends at a local minimum), so heights over 4 mm need 1 cm more, and there a
     /// probe that finds the point outside is repeated from each corner of its patch,
-    /// then asked for [`BodyProbe::second_opinion`]. The rest are probed.
+    /// then asked for [`BodyProbe::second_opinion`] (unless
+    /// [`PenetrationParams::second_opinion_on_tall_wrinkles`] is off). The rest are probed.
     ///
     /// The second opinion there is for a wrinkle that rises towards another body part
     /// than its patch rests on: on the pants in CMU 02_01 a wrinkle 9 mm high on a leg
@@ -419,6 +435,7 @@ impl Penetration {
                 }
                 // Every walk above began on the patch's own body part.
                 if corners.is_some()
+                    && params.second_opinion_on_tall_wrinkles
                     && let Some(other) = probe.second_opinion(q)
                     && other.signed_distance.abs() < best.signed_distance.abs()
                 {

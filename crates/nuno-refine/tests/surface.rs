@@ -444,24 +444,25 @@ fn a_tall_wrinkle_into_another_body_part_is_cleared_by_the_second_opinion() {
     // Wrinkles 3 cm high would carry vertices into the ball, and every walk, begun on
     // the part the cloth rests on, reads them outside.
     let (_, tess, s, mid, up) = flat_cloth();
-    let params = PenetrationParams::default();
     let heights = vec![0.03f32; tess.n_detail()];
     let mut worst = Vec::new();
-    for opinion in [false, true] {
+    // (the probe gives a second opinion, the clearance asks for it on tall wrinkles)
+    for (opinion, ask) in [(false, true), (true, true), (true, false)] {
+        let params = PenetrationParams { second_opinion_on_tall_wrinkles: ask, ..Default::default() };
         let other = Ball { center: mid + (0.1 + 0.01) * up, radius: 0.1, probes: 0, travel: f32::INFINITY };
         let mut probe = TwoParts { own_point: mid - 0.003 * up, up, other, opinion };
         let dist = vec![0.003f32; tess.n_coarse()];
         let mut pen = Penetration::new(&tess);
         pen.run(&tess, &s, &dist, &mut probe, &params).expect("runs");
         let stats = pen.clear(&tess, &s, &heights, &mut probe, &params).expect("clears");
-        println!("second opinion {opinion}: {stats:?}");
+        println!("second opinion {opinion}, asked {ask}: {stats:?}");
         let (h, offset) = cleared(&pen, &heights);
         let ball = &probe.other;
         let deepest = (0..tess.n_detail())
             .map(|d| (s.positions[d] + h[d] * s.normals[d] + offset[d] - ball.center).norm() - ball.radius)
             .fold(f32::INFINITY, f32::min);
         worst.push(deepest);
-        if opinion {
+        if opinion && ask {
             assert!(stats.second_opinions_outside > 0 && stats.lowered > 0, "{stats:?}");
             // Away from the ball the wrinkles stay.
             let kept = h.iter().filter(|&&x| x == 0.03).count();
@@ -471,12 +472,15 @@ fn a_tall_wrinkle_into_another_body_part_is_cleared_by_the_second_opinion() {
         }
     }
     println!(
-        "deepest into the other part: {:.1} mm without the second opinion, {:.1} mm with it",
+        "deepest into the other part: {:.1} mm without the second opinion, {:.1} mm with it, {:.1} mm not asked",
         -1e3 * worst[0],
-        -1e3 * worst[1]
+        -1e3 * worst[1],
+        -1e3 * worst[2]
     );
     assert!(worst[0] < -0.01, "without it the wrinkles stand in the other part: {worst:?}");
-    assert!(worst[1] > params.margin_m - 2e-4, "with it they are lowered out of it: {worst:?}");
+    let margin = PenetrationParams::default().margin_m;
+    assert!(worst[1] > margin - 2e-4, "with it they are lowered out of it: {worst:?}");
+    assert_eq!(worst[2], worst[0], "turned off, the clearance is the one without: {worst:?}");
 }
 
 /// A flat 0.6 × 0.6 m cloth of 6 × 6 quads, tessellated, with its middle coarse vertex's
