@@ -1,13 +1,13 @@
 use crate::{CoarseError, IntegratorKind, Vec3};
 
-/// The cloth material, as membrane properties independent of mesh resolution.
-///
 /// The heaviest cloth [`Material`] takes (kg/m²): ten times a heavy leather (about
 /// 1 kg/m²), and far past any garment. A density of 1e30 (a unit mistake) used to be
 /// taken, and the scene then reported a blow-up in its first substep with advice about
 /// the stiffness.
 pub const MAX_AREA_DENSITY_KG_PER_M2: f32 = 10.0;
 
+/// The cloth material, as membrane properties independent of mesh resolution.
+///
 /// A spring standing for area `A` with rest length `L` gets `k = E · A / L²`, so on a
 /// regular quad grid a structural spring has `k = E` at any resolution (see
 /// [`crate::ClothModel::from_mesh`]).

@@ -58,15 +58,15 @@ mod topology;
 mod units;
 
 pub use error::MeshError;
+pub use mesh::{Face, PolyMesh, vertex_normals_into};
+pub use topology::{Adjacency, NO_FACE, Topology};
+pub use units::LengthUnit;
 
 /// The farthest a mesh vertex may lie from the origin along any axis (m): 10 km. A
 /// body or garment beyond it is a wrong unit or a corrupt file (a coordinate of 1e30
 /// read as valid blew the cloth up with no word about the file), and in f32 a vertex
 /// there is already a millimetre coarse.
 pub const MAX_COORDINATE_M: f32 = 1.0e4;
-pub use mesh::{Face, PolyMesh, vertex_normals_into};
-pub use topology::{Adjacency, NO_FACE, Topology};
-pub use units::LengthUnit;
 
 /// The 3-vector used throughout nuno (metres for positions).
 pub type Vec3 = nalgebra::Vector3<f32>;

@@ -43,8 +43,7 @@ pub const MAX_DEMO_PARTICLES: u32 = 10_000;
 #[derive(Clone, Debug)]
 pub struct SphereDemo {
     /// Particles (about; rounded to a square grid), [`MIN_DEMO_PARTICLES`] to
-    /// [`MAX_DEMO_PARTICLES`].
-    /// Default 289 (the paper's scale).
+    /// [`MAX_DEMO_PARTICLES`]. Default 289 (the paper's scale).
     pub particles: u32,
     /// Frames to simulate at 60 fps. Default 180 (3 s).
     pub frames: u32,
