@@ -6,10 +6,6 @@ use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 /// default body's longest edges near the joints are ~4 cm when skinned.
 const ALTERNATE_EDGE_M: f32 = 0.05;
 
-/// How far from a point's nearest vertex a vertex must be to stand for another body
-/// part (m): three body edges, beyond the one-ring and the second ring's hint.
-pub const OTHER_PART_APART_M: f32 = 0.03;
-
 /// The largest [`CacheParams::other_part_within_m`] (m): a limb's width. The grid
 /// query's cost grows with the cube of its reach; a larger setting is taken as this.
 const MAX_OTHER_PART_M: f32 = 0.2;
@@ -449,17 +445,14 @@ impl NearestCache {
     }
 
     /// Point `i`'s third hypothesis ([`CacheParams::other_part_within_m`]): the grid's
-    /// nearest vertex more than [`OTHER_PART_APART_M`] from the point's nearest vertex,
+    /// nearest vertex more than [`crate::OTHER_PART_APART_M`] from the point's nearest vertex,
     /// walked downhill towards the point; its end, unless the walk came back to the
     /// nearest vertex (the same part). One found before is kept until its walk meets
     /// another hypothesis ([`NearestCache::track`]).
     fn other_part(&mut self, surface: &BodySurface, view: &BodyView<'_>, i: usize, p: Vec3) {
         let v = self.nearest[i];
-        let at = view.position(v);
-        let apart2 = OTHER_PART_APART_M * OTHER_PART_APART_M;
         let reach = self.params.other_part_within_m.min(MAX_OTHER_PART_M);
-        let Some((w, _)) = self.grid.nearest_within_where(p, reach * reach, |_, q| (q - at).norm_squared() > apart2)
-        else {
+        let Some((w, _)) = self.grid.nearest_part_away(p, reach * reach, view.position(v)) else {
             return;
         };
         let (end, _) = self.counted_walk(surface, view, p, w);

@@ -19,6 +19,11 @@
 
 use crate::{BodyView, Vec3};
 
+/// How far from a vertex another vertex must be to stand for another body part (m):
+/// three body edges, beyond the one-ring and the second ring
+/// ([`VertexGrid::nearest_part_away`]).
+pub const OTHER_PART_APART_M: f32 = 0.03;
+
 /// Cell edge (m): about two body edges, so a point within a centimetre of the body
 /// searches a few cells of ~10 vertices each.
 const CELL_M: f32 = 0.05;
@@ -88,6 +93,13 @@ impl VertexGrid {
     /// its squared distance; `None` if there is none (or the grid is empty).
     pub fn nearest_within(&self, p: Vec3, within2: f32) -> Option<(u32, f32)> {
         self.nearest_within_where(p, within2, |_, _| true)
+    }
+
+    /// [`VertexGrid::nearest_within`] among the vertices another body part away from
+    /// `at`: more than [`OTHER_PART_APART_M`] from it.
+    pub fn nearest_part_away(&self, p: Vec3, within2: f32, at: Vec3) -> Option<(u32, f32)> {
+        let apart2 = OTHER_PART_APART_M * OTHER_PART_APART_M;
+        self.nearest_within_where(p, within2, |_, q| (q - at).norm_squared() > apart2)
     }
 
     /// [`VertexGrid::nearest_within`] among the vertices `keep(vertex, position)`

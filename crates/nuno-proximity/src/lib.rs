@@ -90,10 +90,10 @@ mod surface;
 
 pub use anchor::{Anchor, FollowPolicy};
 pub use cache::{
-    CacheParams, CacheStats, Contact, InsideTest, NearestCache, OTHER_PART_APART_M, TRACKED_WALK_STEPS,
-    classify_nearer, locate, locate_tracked, or_nearer_around, triangle_normals, walk_from,
+    CacheParams, CacheStats, Contact, InsideTest, NearestCache, TRACKED_WALK_STEPS, classify_nearer, locate,
+    locate_tracked, or_nearer_around, triangle_normals, walk_from,
 };
-pub use grid::VertexGrid;
+pub use grid::{OTHER_PART_APART_M, VertexGrid};
 pub use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 pub use oracle::{Oracle, OracleAnswer};
 pub use surface::{BodySurface, BodyView};

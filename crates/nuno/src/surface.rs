@@ -6,8 +6,8 @@
 use nuno_coarse::ClothModel;
 use nuno_mesh::{Face, PolyMesh, Vec3};
 use nuno_proximity::{
-    BodySurface, BodyView, InsideTest, OTHER_PART_APART_M, TRACKED_WALK_STEPS, VertexGrid, locate, locate_tracked,
-    or_nearer_around, triangle_normals, walk_from,
+    BodySurface, BodyView, InsideTest, TRACKED_WALK_STEPS, VertexGrid, locate, locate_tracked, or_nearer_around,
+    triangle_normals, walk_from,
 };
 use nuno_refine::{
     BodyProbe, ClearanceStats, Penetration, PenetrationParams, PenetrationStats, PnSurface, ProbeAnswer, ProbeHint,
@@ -143,9 +143,7 @@ impl BodyProbe for WalkProbe<'_> {
         // Where two body parts face each other across a gap narrower than their vertex
         // spacing, the nearest vertex can lie on either: the nearest one a body part
         // away is looked at too, and the nearer answer wins.
-        let at = view.position(v);
-        let apart2 = OTHER_PART_APART_M * OTHER_PART_APART_M;
-        if let Some((w, _)) = grid.nearest_within_where(p, reach2, |_, q| (q - at).norm_squared() > apart2) {
+        if let Some((w, _)) = grid.nearest_part_away(p, reach2, view.position(v)) {
             let (end, _) = walk_from(surface, view, p, w, SECOND_OPINION_WALK_STEPS);
             c = or_nearer_around(surface, view, p, c, end, self.body.inside_test);
         }
