@@ -170,8 +170,8 @@ impl<'a> Tokens<'a> {
     /// An offset: a number within [`MAX_ABS_VALUE`].
     fn offset(&mut self) -> Result<f32, BodyError> {
         let v = self.number("offset")?;
-        if v.abs() > MAX_ABS_VALUE {
-            return Err(self.err(format!("offset {v} is out of range (|value| <= {MAX_ABS_VALUE:e})")));
+        if let Some(range) = out_of_range(v) {
+            return Err(self.err(format!("offset {v} is out of range ({range})")));
         }
         Ok(v)
     }
@@ -183,6 +183,11 @@ impl<'a> Tokens<'a> {
 /// precision for the motion itself (a root at 1e30 blew the cloth up with no word
 /// about the clip).
 const MAX_ABS_VALUE: f32 = 1.0e6;
+
+/// The allowed range, spelled for an error, where `v` lies outside [`MAX_ABS_VALUE`].
+fn out_of_range(v: f32) -> Option<String> {
+    (v.abs() > MAX_ABS_VALUE).then(|| format!("|value| <= {MAX_ABS_VALUE:e}"))
+}
 
 impl Bvh {
     /// Reads a BVH file.
@@ -308,9 +313,8 @@ impl Bvh {
                 if !v.is_finite() {
                     return Err(at(format!("non-finite value {tok:?} in frame {frame}")));
                 }
-                if v.abs() > MAX_ABS_VALUE {
-                    let bound = format!("|value| <= {MAX_ABS_VALUE:e}");
-                    return Err(at(format!("value {tok:?} in frame {frame} is out of range ({bound})")));
+                if let Some(range) = out_of_range(v) {
+                    return Err(at(format!("value {tok:?} in frame {frame} is out of range ({range})")));
                 }
                 values.push(v);
             }
