@@ -97,13 +97,34 @@ pub struct BvhImport {
     /// ~1,000°/s and a kick swings the leg at ~1,500°/s, while a solver flip of 90–180°
     /// within 1/120 s is 10,000–20,000°/s.
     pub repair_glitches_deg_per_s: Option<f32>,
+    /// Start the clip's motion after a leading calibration pose
+    /// ([`Bvh::calibration_frames`], [`Clip::set_motion_start_frame`]). Default true: a
+    /// capture converted from FBX may open with the skeleton's T-pose one frame before
+    /// the motion (CMU 07_01 and 09_11), and playing it is a teleport. The frames stay
+    /// in the clip (a retargeter may take the T-pose as its reference).
+    pub skip_calibration_pose: bool,
 }
 
 impl Default for BvhImport {
     fn default() -> Self {
-        BvhImport { metres_per_unit: None, up: None, repair_glitches_deg_per_s: Some(2500.0) }
+        BvhImport {
+            metres_per_unit: None,
+            up: None,
+            repair_glitches_deg_per_s: Some(2500.0),
+            skip_calibration_pose: true,
+        }
     }
 }
+
+/// A frame is the file's bind pose when every rotation channel is within this of zero
+/// (degrees): CMU's converted clips hold 10⁻⁵° there, their motion frames turn the hips
+/// and limbs by degrees.
+const BIND_POSE_TOLERANCE_DEG: f32 = 0.01;
+
+/// Leaving the bind pose faster than this (°/s, some joint) marks it a calibration
+/// pose ([`Bvh::calibration_frames`]): the glitch repair's default bound, beyond a
+/// kick (~1,500°/s).
+const CALIBRATION_JUMP_DEG_PER_S: f64 = 2500.0;
 
 struct Tokens<'a> {
     lines: Vec<(usize, Vec<&'a str>)>,
@@ -356,6 +377,33 @@ impl Bvh {
         (rot, tr)
     }
 
+    /// How many leading frames are a calibration pose, not motion: frames that hold
+    /// the skeleton's bind pose (every rotation channel within 0.01° of zero), left for
+    /// the first motion frame by a jump no limb makes (some joint turning faster than
+    /// 2,500°/s, the glitch repair's bound). CMU 07_01 and 09_11 open with one such
+    /// frame, their T-pose (the next frame turns a joint by 79° and 112° within
+    /// 1/120 s). 0 when frame 0 is motion, when the bind pose is left smoothly (a
+    /// clip that starts from it), or when no frame leaves it.
+    pub fn calibration_frames(&self) -> usize {
+        let is_rotation = |c: &Channel| matches!(c, Channel::Xrotation | Channel::Yrotation | Channel::Zrotation);
+        let bind = |f: usize| {
+            let row = self.values.get(f * self.n_channels..(f + 1) * self.n_channels).unwrap_or(&[]);
+            self.joints.iter().all(|j| {
+                j.channels.iter().enumerate().all(|(k, c)| {
+                    !is_rotation(c) || row.get(j.first_channel + k).is_some_and(|v| v.abs() <= BIND_POSE_TOLERANCE_DEG)
+                })
+            })
+        };
+        let n = self.n_frames();
+        let k = (0..n).take_while(|&f| bind(f)).count();
+        if k == 0 || k == n {
+            return 0;
+        }
+        let jump =
+            (0..self.joints.len()).map(|j| self.local(k - 1, j).0.angle_to(&self.local(k, j).0)).fold(0.0, f32::max);
+        if f64::from(jump.to_degrees()) > CALIBRATION_JUMP_DEG_PER_S * self.frame_time_s { k } else { 0 }
+    }
+
     /// Global joint positions of frame `f` in file units and axes.
     pub fn positions(&self, f: usize) -> Vec<Vec3> {
         let mut g: Vec<Isometry3<f32>> = Vec::with_capacity(self.joints.len());
@@ -425,6 +473,9 @@ impl Bvh {
         }
         let mut clip =
             Clip::new(skeleton, self.frame_time_s, rotations, translations, self.source.display().to_string())?;
+        if import.skip_calibration_pose {
+            clip.set_motion_start_frame(self.calibration_frames());
+        }
         if let Some(rate) = import.repair_glitches_deg_per_s {
             let n = clip.repair_glitches(rate);
             if n > 0 {

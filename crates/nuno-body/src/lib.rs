@@ -8,7 +8,8 @@
 //!   skinned meshes), [`mpfb`] (MakeHuman/MPFB base mesh, rig, weights, shape
 //!   targets), and [`format`](mod@format), the compact body file nuno ships its default body in.
 //! - [`motion::Clip`]: sampled motion in metres, Y-up, with interpolation (slerp) and
-//!   looping or clamping.
+//!   looping or clamping, and where its motion starts (after a capture's calibration
+//!   T-pose, [`bvh::Bvh::calibration_frames`]).
 //! - [`retarget`]: mapping a motion-capture skeleton onto a body rig by joint names,
 //!   with the paper's scheme (pelvis and ankles from the source, legs by two-bone IK,
 //!   upper body by copied rotations) and plain rotation copying for comparison.

@@ -23,6 +23,9 @@ pub struct Clip {
     rotations: Vec<UnitQuaternion<f32>>,
     translations: Vec<Vec3>,
     name: String,
+    /// The first frame of motion: frames before it hold a calibration pose
+    /// ([`Clip::motion_start_frame`]).
+    motion_start: usize,
 }
 
 impl Clip {
@@ -49,7 +52,34 @@ impl Clip {
         if !(frame_time_s.is_finite() && frame_time_s > 0.0) {
             return Err(BodyError::Skeleton(format!("clip {name}: frame time {frame_time_s} must be > 0")));
         }
-        Ok(Clip { skeleton, frame_time_s, rotations, translations, name })
+        Ok(Clip { skeleton, frame_time_s, rotations, translations, name, motion_start: 0 })
+    }
+
+    /// Marks the frames before `frame` as a calibration pose, not motion: a capture
+    /// converted from FBX opens with the skeleton's bind pose (a T-pose) one frame before
+    /// the motion itself (CMU 07_01 and 09_11: played from frame 0, the body's hands jump
+    /// 0.6–0.75 m in one 60 Hz frame). Players start at [`Clip::motion_start_s`],
+    /// [`Clip::repair_glitches`] does not count the jump as a glitch, and
+    /// [`Playback::Loop`] wraps over the motion frames only. `frame` is clamped to the
+    /// last frame.
+    pub fn set_motion_start_frame(&mut self, frame: usize) {
+        self.motion_start = frame.min(self.n_frames() - 1);
+    }
+
+    /// The first frame of motion (0 unless [`Clip::set_motion_start_frame`] said
+    /// otherwise; [`crate::bvh::Bvh::to_clip`] sets it past a leading calibration pose).
+    pub fn motion_start_frame(&self) -> usize {
+        self.motion_start
+    }
+
+    /// The clip time of the first frame of motion (s): where playback should start.
+    pub fn motion_start_s(&self) -> f64 {
+        self.motion_start as f64 * self.frame_time_s
+    }
+
+    /// Time from the first frame of motion to the last frame (s).
+    pub fn motion_duration_s(&self) -> f64 {
+        self.duration_s() - self.motion_start_s()
     }
 
     /// The clip's skeleton (its rest pose is the file's zero pose).
@@ -81,13 +111,17 @@ impl Clip {
     /// `max_deg_per_s` between two frames (solver flips; CMU 05_06 has its right knee
     /// jump 24–29 cm within 1/120 s, again and again, during the spins) keeps its last
     /// sane rotation instead, and turns towards the data at that rate if the data stays
-    /// there. Roots' translations are left alone. Returns the joint-frames changed.
+    /// there. Roots' translations are left alone. Frames before the motion start
+    /// ([`Clip::motion_start_frame`]) are neither repaired nor compared with: the step
+    /// from a calibration pose into the motion is not a glitch, and ramping through it
+    /// would bend the motion's first frames towards the calibration pose. Returns the
+    /// joint-frames changed.
     pub fn repair_glitches(&mut self, max_deg_per_s: f32) -> usize {
         let nj = self.skeleton.len();
         let step = (max_deg_per_s * self.frame_time_s as f32).to_radians();
         let mut changed = 0;
         for j in 0..nj {
-            for f in 1..self.n_frames() {
+            for f in self.motion_start + 1..self.n_frames() {
                 let prev = self.rotations[(f - 1) * nj + j];
                 let cur = self.rotations[f * nj + j];
                 let angle = prev.angle_to(&cur);
@@ -126,9 +160,12 @@ impl Clip {
                     (a, a + 1, (x - a as f64) as f32)
                 }
                 Playback::Loop => {
-                    let x = x.rem_euclid(n as f64);
-                    let a = (x.floor() as usize).min(n - 1);
-                    (a, (a + 1) % n, (x - a as f64) as f32)
+                    // Over the motion frames: a calibration pose before them is never
+                    // played.
+                    let (first, m) = (self.motion_start, n - self.motion_start);
+                    let x = (x - first as f64).rem_euclid(m as f64);
+                    let a = (x.floor() as usize).min(m - 1);
+                    (first + a, first + (a + 1) % m, (x - a as f64) as f32)
                 }
             }
         };

@@ -1,6 +1,6 @@
 //! BVH parsing and sampling on every shared clip, and on broken input.
 
-use nuno_body::bvh::{Bvh, Channel, UpAxis};
+use nuno_body::bvh::{Bvh, BvhImport, Channel, UpAxis};
 use nuno_body::motion::Playback;
 use nuno_testkit::shared_data;
 
@@ -187,4 +187,87 @@ fn glitches_are_found_where_the_data_has_them() {
         }
         assert!(share < 0.01, "{file}: repairs stay rare ({:.2}%)", 100.0 * share);
     }
+}
+
+/// A joint of the tiny rig turning about Y: bind pose in frame 0, then 90°, then 0°,
+/// `dt` seconds apart.
+fn turning(dt: f64) -> Bvh {
+    let text = TINY.replace("Frame Time: 0.5", &format!("Frame Time: {dt}"));
+    Bvh::parse(&text, "turning.bvh".as_ref()).expect("parses")
+}
+
+/// CMU's clips converted from FBX (07_01, 09_11) open with the skeleton's T-pose one
+/// frame before the motion. Played, it is a teleport (the body's hands jumped
+/// 0.6–0.75 m within one 60 Hz frame at the end of the blend-in); it is a calibration
+/// pose, and the clip's motion starts after it. The glitch repair no longer ramps the
+/// motion's first frames out of it.
+#[test]
+fn a_leading_t_pose_is_a_calibration_pose_not_motion() {
+    for &(file, ..) in CLIPS {
+        let bvh = Bvh::read(&shared_data(file)).expect("parses");
+        let want = usize::from(file.ends_with("07_01.bvh") || file.ends_with("09_11.bvh"));
+        assert_eq!(bvh.calibration_frames(), want, "{file}");
+        let clip = bvh.to_clip(Default::default()).expect("converts");
+        assert_eq!(clip.motion_start_frame(), want, "{file}");
+        assert!((clip.motion_start_s() - want as f64 * clip.frame_time_s()).abs() < 1e-12, "{file}");
+        assert!((clip.motion_duration_s() + clip.motion_start_s() - clip.duration_s()).abs() < 1e-12, "{file}");
+        let kept = bvh.to_clip(BvhImport { skip_calibration_pose: false, ..Default::default() }).expect("converts");
+        assert_eq!(kept.motion_start_frame(), 0, "{file}");
+        if want == 1 {
+            // The first motion frame is the data's, repaired or not.
+            let raw =
+                bvh.to_clip(BvhImport { repair_glitches_deg_per_s: None, ..Default::default() }).expect("converts");
+            let (mut a, mut b) = (raw.skeleton().rest_pose(), raw.skeleton().rest_pose());
+            raw.frame_into(1, &mut a);
+            clip.frame_into(1, &mut b);
+            assert_eq!(a.local_rotations, b.local_rotations, "{file}");
+            // Without the calibration pose set apart, the repair bends that frame.
+            kept.frame_into(1, &mut b);
+            assert_ne!(a.local_rotations, b.local_rotations, "{file}: the repair took the jump for a glitch");
+        }
+    }
+}
+
+#[test]
+fn calibration_frames_need_the_bind_pose_and_a_jump_out_of_it() {
+    // 90° within 1/120 s: no limb turns at 10,800°/s.
+    assert_eq!(turning(1.0 / 120.0).calibration_frames(), 1);
+    // 90° within 0.5 s is motion that starts from the bind pose.
+    assert_eq!(turning(0.5).calibration_frames(), 0);
+    // Frame 0 not the bind pose: the turn is elsewhere.
+    let moved = TINY
+        .replacen("0 0 0 0 0 0 0 0 0\n0 0 0", "0 0 0 0 0 0 0 0 5\n0 0 0", 1)
+        .replace("Frame Time: 0.5", "Frame Time: 0.008333");
+    assert_eq!(Bvh::parse(&moved, "moved.bvh".as_ref()).expect("parses").calibration_frames(), 0);
+    // Every frame the bind pose: a still clip, all of it motion.
+    let still = "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 4 Xposition Yposition Zposition Yrotation\n End Site\n {\n  OFFSET 1 0 0\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.01\n0 0 0 0\n1 0 0 0\n";
+    assert_eq!(Bvh::parse(still, "still.bvh".as_ref()).expect("parses").calibration_frames(), 0);
+}
+
+#[test]
+fn looping_skips_the_calibration_pose() {
+    let clip = turning(1.0 / 120.0)
+        .to_clip(BvhImport {
+            metres_per_unit: Some(1.0),
+            up: Some(UpAxis::Y),
+            // The turn back from 90° within 1/120 s would be repaired as a glitch.
+            repair_glitches_deg_per_s: None,
+            ..Default::default()
+        })
+        .expect("converts");
+    assert_eq!(clip.motion_start_frame(), 1);
+    let mut pose = clip.skeleton().rest_pose();
+    let mut g = Vec::new();
+    let mut end_at = |t: f64| {
+        clip.sample_into(t, Playback::Loop, &mut pose);
+        clip.skeleton().globals_into(&pose, &mut g);
+        g[2].translation.vector
+    };
+    // Frames 1 (the joint at 90°, the end site behind the root's +X) and 2 (0°, root at
+    // x = 2) loop: one period after frame 1 is frame 1 again, not the bind pose.
+    let dt = 1.0 / 120.0;
+    let first = end_at(dt);
+    assert!((end_at(dt + 2.0 * dt) - first).norm() < 1e-5, "{first:?}");
+    assert!((end_at(3.0 * dt + 1e-9) - first).norm() < 1e-4);
+    assert!((end_at(2.0 * dt) - nuno_body::Vec3::new(4.0, 0.0, 0.0)).norm() < 1e-5);
 }

@@ -44,7 +44,7 @@ pub(crate) fn run(args: &PlayArgs) -> anyhow::Result<()> {
         bail!("--fps {} must be > 0", args.fps);
     }
     let mut retarget = Retargeter::new(&body, &clip, RetargetOptions { method, ..Default::default() })?;
-    let seconds = crate::seconds_arg(args.seconds, clip.duration_s())?;
+    let seconds = crate::seconds_arg(args.seconds, clip.motion_duration_s())?;
     let n = (seconds * args.fps).floor() as u64 + 1;
     let mut pose = body.skeleton.rest_pose();
     let mut poser = BodyPoser::default();
@@ -52,7 +52,7 @@ pub(crate) fn run(args: &PlayArgs) -> anyhow::Result<()> {
     let bar = crate::progress(n, "play");
     let start = std::time::Instant::now();
     for k in 0..n {
-        retarget.pose_at(&clip, k as f64 / args.fps, Playback::Clamp, &mut pose);
+        retarget.pose_at(&clip, clip.motion_start_s() + k as f64 / args.fps, Playback::Clamp, &mut pose);
         poser.pose(&body, &pose);
         mesh.positions.copy_from_slice(poser.positions());
         let path = args.out.join(format!("body_{k:05}.obj"));

@@ -84,7 +84,7 @@ pub(crate) fn garment_specs(paths: &[PathBuf], units: &str) -> anyhow::Result<Ve
 pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let body = nuno::assets::load_body(&args.body).with_context(|| format!("loading body {}", args.body))?;
     let clip = Bvh::read(&args.clip)?.to_clip(Default::default())?;
-    let seconds = crate::seconds_arg(args.seconds, clip.duration_s())?;
+    let seconds = crate::seconds_arg(args.seconds, clip.motion_duration_s())?;
     let follow = match args.follow.as_str() {
         "none" => FollowPolicy::None,
         "contact" => FollowPolicy::CONTACT,

@@ -205,7 +205,9 @@ pub struct SceneParams {
     /// Seconds over which the body blends from its rest pose (where garments are
     /// fitted) into the clip's first pose; the clip plays from then on. Default 1.0.
     pub blend_in_s: f32,
-    /// Clip time where playback starts (s, finite, >= 0). Default 0.
+    /// Where playback starts (s, finite, >= 0), counted from the clip's first frame
+    /// of motion ([`Clip::motion_start_s`]: a capture's leading
+    /// T-pose is not played). Default 0.
     pub clip_start_s: f64,
     /// Past the clip's end: hold the last frame (default; capture clips do not loop
     /// seamlessly, and a jump back to the start is a teleport) or loop.
@@ -515,8 +517,14 @@ impl Scene {
 
     fn pose_body(&mut self) {
         std::mem::swap(&mut self.body_prev, &mut self.body_cur);
-        // The body blends from rest into the clip's first frame, then the clip plays.
-        let t_clip = self.params.clip_start_s + (self.time_s - f64::from(self.params.blend_in_s)).max(0.0);
+        // The body blends from rest into the clip's first frame of motion, then the
+        // clip plays.
+        let motion_start = match &self.motion {
+            MotionSource::Direct(clip) | MotionSource::Retargeted(clip, _) => clip.motion_start_s(),
+            MotionSource::Rest => 0.0,
+        };
+        let t_clip =
+            motion_start + self.params.clip_start_s + (self.time_s - f64::from(self.params.blend_in_s)).max(0.0);
         match (&self.motion, self.retargeter.as_mut()) {
             (MotionSource::Retargeted(clip, _), Some(r)) => {
                 r.pose_at(clip, t_clip, self.params.playback, &mut self.clip_pose);
