@@ -12,9 +12,10 @@
 //! meet every bound in every run of the spread (the pants since the strain limiter's
 //! 24 passes and the cache's memory of its last triangle: 10.2% before); the long skirt
 //! in the walk the depth bound; the blouse (3.6–4.2 mm) misses it where skinning folds
-//! the armpits, a pencil skirt cannot quite follow a run (1.4–6.5 mm), and the dance
-//! tears the long skirt. Strain peaks at 39–66% in the walk for the long skirt and the
-//! blouse, 9.3–11.0% in the run. For skirts the test measures how much more girth the
+//! the armpits, a pencil skirt cannot quite follow a run's strides in every run of the
+//! spread (0.0–8.2 mm, median 1.2), and the dance tears the long skirt. Strain peaks
+//! at 39–66% in the walk for the long skirt and the blouse, 8.8–10.2% in the run (since
+//! its T-pose is no longer played: 9.3–11.0% before). For skirts the test measures how much more girth the
 //! legs demand than the skirt has ([`girth_demand`]): over 10% at full stride for the
 //! long skirt in the walk and the pencil skirt in the run, so there the strain bound
 //! cannot be met by a skirt that stays where it hangs. The assertions hold today's
