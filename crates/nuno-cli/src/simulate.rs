@@ -108,8 +108,15 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let seconds = seconds + f64::from(params.blend_in_s);
     let mut scene = Scene::new(body, MotionSource::Retargeted(clip, Default::default()), specs, params)?;
     for g in scene.garments() {
+        let left_out = match g.cage.dropped_components {
+            0 => String::new(),
+            n => format!(
+                "; {n} piece(s) too small for a cage vertex ride on the rest ({} garment vertices)",
+                g.cage.dropped_vertices
+            ),
+        };
         eprintln!(
-            "{}: {} garment vertices → {} particles ({} attached) → {} detail vertices; collides with {} joints",
+            "{}: {} garment vertices → {} particles ({} attached) → {} detail vertices; collides with {} joints{left_out}",
             g.name,
             g.detail.n_vertices(),
             g.positions().len(),

@@ -7,6 +7,10 @@
 //! rest length, and nothing starts strained.
 //!
 //! # Method
+//! 0. A connected piece of the garment holding less cloth than one cage vertex stands
+//!    for (a printed label, a decal: its share of the target, by area, under one
+//!    vertex) is left out; its vertices ride on the nearest face of the rest
+//!    ([`Cage::dropped_components`]).
 //! 1. The garment is triangulated (quads along the shorter diagonal).
 //! 2. Half-edge collapses `u → v` (u disappears into v, which keeps its position) are
 //!    taken cheapest first. The cost is the squared length of the longest edge the
@@ -15,7 +19,9 @@
 //!    (Garland & Heckbert 1997), so shape is kept where the garment bends.
 //! 3. A collapse is refused when it would break the mesh or its features: the link
 //!    condition (manifoldness), a face flipping or becoming a sliver (minimum angle
-//!    below 12°), a boundary vertex leaving its boundary loop or a loop dropping below
+//!    below 12°; detail far finer than the cage may pass through the slivers it already
+//!    has where the strict rule leaves it uncollapsed, see [`build_cage`]), a boundary
+//!    vertex leaving its boundary loop or a loop dropping below
 //!    `min_loop_vertices`, or an interior edge bridging two boundary vertices. So hems,
 //!    cuffs, necks and waistbands are kept, as loops of original boundary vertices.
 //! 4. Symmetry: if the garment is mirror-symmetric in X (every vertex has a mirror
@@ -73,9 +79,31 @@ pub struct Cage {
     pub vertices_of_face: Adjacency,
     /// Whether collapses were made in mirror pairs.
     pub symmetric: bool,
+    /// Connected components of the garment left out of the cage: each held less cloth
+    /// than one cage vertex stands for (a decal, a label). Their vertices are mapped to
+    /// the nearest cage face like every other garment vertex.
+    pub dropped_components: usize,
+    /// Garment vertices on those components.
+    pub dropped_vertices: usize,
+    /// Whether detail far finer than the cage was collapsed through the slivers it
+    /// had (see [`build_cage`]).
+    pub fine_detail_collapsed: bool,
 }
 
 impl Cage {
+    /// The shortest edge of the cage mesh (m; infinite for a cage without faces).
+    pub fn shortest_edge_m(&self) -> f32 {
+        let p = &self.mesh.positions;
+        self.mesh
+            .faces
+            .iter()
+            .flat_map(|f| {
+                let v = f.vertices();
+                (0..v.len()).map(move |k| (p[v[k] as usize] - p[v[(k + 1) % v.len()] as usize]).norm())
+            })
+            .fold(f32::INFINITY, f32::min)
+    }
+
     /// The cloth's length along the original garment between the ends of each cage
     /// edge (m), for `topo = Topology::new(&self.mesh)`: the shortest path over the
     /// garment's edges and quad diagonals. This is the length the cloth has there, the
@@ -157,6 +185,14 @@ struct Simplifier<'a> {
     mirror: Option<Vec<u32>>,
     min_loop: usize,
     n_alive: usize,
+    /// Edges shorter than this (m) may collapse through slivers the garment already
+    /// has; 0 for none.
+    fine_m: f32,
+}
+
+/// The smallest corner angle of a triangle (radians).
+fn min_angle(t: &[Vec3; 3]) -> f32 {
+    (0..3).map(|k| (t[(k + 1) % 3] - t[k]).angle(&(t[(k + 2) % 3] - t[k]))).fold(f32::INFINITY, f32::min)
 }
 
 /// Mirror in X of each vertex (within 1 mm), or `None` if the mesh is not symmetric.
@@ -269,7 +305,10 @@ impl Simplifier<'_> {
         if common != shared.len() {
             return false;
         }
-        // No flipped or sliver faces after the move.
+        // No flipped or sliver faces after the move. Detail far finer than the cage
+        // (an edge under `fine_m`) may collapse through slivers it already has, as
+        // long as none gets thinner (see [`build_cage`]).
+        let fine = (self.p[u as usize] - self.p[v as usize]).norm() < self.fine_m;
         for &t in &self.vtris[u as usize] {
             if !self.tri_alive[t as usize] || shared.contains(&t) {
                 continue;
@@ -282,12 +321,9 @@ impl Simplifier<'_> {
             if n_new.norm() < 1e-12 || n_old.dot(&n_new) <= 0.2 * n_old.norm() * n_new.norm() {
                 return false;
             }
-            for k in 0..3 {
-                let a = new[(k + 1) % 3] - new[k];
-                let b = new[(k + 2) % 3] - new[k];
-                if a.angle(&b) < 12f32.to_radians() {
-                    return false;
-                }
+            let new_min = min_angle(&new);
+            if new_min < SLIVER_DEG.to_radians() && (!fine || new_min < min_angle(&old)) {
+                return false;
             }
         }
         true
@@ -340,10 +376,43 @@ impl Simplifier<'_> {
     }
 }
 
+/// Smallest corner angle a collapse may leave (degrees): below it a face is a sliver.
+const SLIVER_DEG: f32 = 12.0;
+
+/// Detail is "far finer than the cage" under this fraction of the cage's vertex
+/// spacing (`sqrt(area / target vertices)`, about 4 cm on the shared garments).
+const FINE_FRACTION: f32 = 0.125;
+
 /// Decimates `garment` into a coarse cage (see the module docs).
 ///
 /// The garment must be valid, 2-manifold and consistently oriented.
+///
+/// A garment with modelled detail far finer than the cage (belt loops, seam strips:
+/// slivers from the start) can leave the strict sliver rule with nothing to collapse
+/// there: the casual suit 02's shorts kept 96 cage edges under 5 mm, down to 0.7 mm,
+/// and faces of 1 mm². When the strict cage has an edge under an eighth of the
+/// spacing, the cage is built again letting such short edges collapse through the
+/// slivers the garment already has (none may get thinner), and the one with the
+/// longer shortest edge is kept (the suit's: 8.3 mm, faces of 58 mm² and more).
+/// Garments without such detail keep the strict cage: relaxing the rule everywhere
+/// moved the blouse's cage, and its particles went 15 mm deep in CMU 02_01 instead of
+/// 4 mm.
 pub fn build_cage(garment: &PolyMesh, params: &CageParams) -> Result<Cage, MeshError> {
+    let strict = build_with(garment, params, 0.0)?;
+    let area: f32 = (0..garment.n_faces()).map(|f| garment.face_area(f)).sum();
+    let fine_m = FINE_FRACTION * (area / params.target_vertices as f32).sqrt();
+    let shortest = strict.shortest_edge_m();
+    if shortest >= fine_m {
+        return Ok(strict);
+    }
+    match build_with(garment, params, fine_m) {
+        Ok(relaxed) if relaxed.shortest_edge_m() > shortest => Ok(Cage { fine_detail_collapsed: true, ..relaxed }),
+        _ => Ok(strict),
+    }
+}
+
+/// [`build_cage`] with edges under `fine_m` allowed through existing slivers.
+fn build_with(garment: &PolyMesh, params: &CageParams, fine_m: f32) -> Result<Cage, MeshError> {
     garment.validate()?;
     let topo = Topology::new(garment)?;
     let (tris, _) = garment.triangulated();
@@ -397,6 +466,7 @@ pub fn build_cage(garment: &PolyMesh, params: &CageParams) -> Result<Cage, MeshE
         }
     }
     let mirror = if params.symmetry { mirror_map(p) } else { None };
+    let (dropped, dropped_components) = small_components(garment, &topo, params.target_vertices);
     let mut s = Simplifier {
         p,
         tri_alive: vec![true; tris.len()],
@@ -411,7 +481,20 @@ pub fn build_cage(garment: &PolyMesh, params: &CageParams) -> Result<Cage, MeshE
         mirror,
         min_loop: params.min_loop_vertices.max(3),
         n_alive: n,
+        fine_m,
     };
+    // Components too small for the cage are left out; their vertices ride on the
+    // nearest face of the rest (mapped below like every garment vertex).
+    for v in (0..n).filter(|&v| dropped[v]) {
+        s.alive[v] = false;
+        s.n_alive -= 1;
+        for &t in &s.vtris[v] {
+            s.tri_alive[t as usize] = false;
+        }
+    }
+    if s.n_alive < 4 {
+        return Err(MeshError::Empty("a cage needs at least 4 vertices"));
+    }
     let mut heap = BinaryHeap::new();
     for &[a, b] in &topo.edges {
         heap.push(Candidate { cost: s.cost(a, b), u: a, v: b, stamp: (0, 0) });
@@ -464,7 +547,8 @@ pub fn build_cage(garment: &PolyMesh, params: &CageParams) -> Result<Cage, MeshE
     let mesh = PolyMesh::new(positions, faces);
     mesh.validate()?;
     let cage_topo = Topology::new(&mesh)?;
-    if cage_topo.boundary_loops.len() != topo.boundary_loops.len() {
+    let kept_loops = topo.boundary_loops.iter().filter(|l| !dropped[l[0] as usize]).count();
+    if cage_topo.boundary_loops.len() != kept_loops {
         return Err(MeshError::Empty("decimation changed the number of boundary loops"));
     }
 
@@ -500,7 +584,51 @@ pub fn build_cage(garment: &PolyMesh, params: &CageParams) -> Result<Cage, MeshE
         weights_of_vertex,
         vertices_of_face: Adjacency::from_lists(&lists),
         symmetric: s.mirror.is_some(),
+        dropped_components,
+        dropped_vertices: dropped.iter().filter(|&&d| d).count(),
+        fine_detail_collapsed: false,
     })
+}
+
+/// Which garment vertices lie on a component too small for a cage of
+/// `target_vertices` (and how many such components there are): one whose share of the
+/// target, in proportion to its area, is under one vertex. A decal, a label or a
+/// button cannot be a cloth of its own at the cage's density: the casual suit 02's
+/// 3 cm chest print (245 vertices, five boundary loops) kept 43 cage vertices 0.6–4 mm
+/// apart, as a separate flap whose millimetre springs read as torn every few frames.
+/// Never every component: the largest is always kept.
+fn small_components(garment: &PolyMesh, topo: &Topology, target_vertices: usize) -> (Vec<bool>, usize) {
+    let n = garment.n_vertices();
+    let mut component = vec![u32::MAX; n];
+    let mut n_components = 0u32;
+    let mut stack = Vec::new();
+    for s in 0..n {
+        if component[s] != u32::MAX {
+            continue;
+        }
+        component[s] = n_components;
+        stack.push(s as u32);
+        while let Some(v) = stack.pop() {
+            for &w in topo.vertex_neighbors.of(v as usize) {
+                if component[w as usize] == u32::MAX {
+                    component[w as usize] = n_components;
+                    stack.push(w);
+                }
+            }
+        }
+        n_components += 1;
+    }
+    let mut area = vec![0.0f64; n_components as usize];
+    for (f, face) in garment.faces.iter().enumerate() {
+        area[component[face.vertices()[0] as usize] as usize] += f64::from(garment.face_area(f));
+    }
+    let total: f64 = area.iter().sum();
+    let largest = (0..area.len()).max_by(|&a, &b| area[a].total_cmp(&area[b])).unwrap_or(0);
+    let small: Vec<bool> = (0..area.len())
+        .map(|c| c != largest && total > 0.0 && area[c] / total * (target_vertices as f64) < 1.0)
+        .collect();
+    let dropped = component.iter().map(|&c| small[c as usize]).collect();
+    (dropped, small.iter().filter(|&&x| x).count())
 }
 
 /// Greedy pairing of triangles into quads, best-shaped first.
