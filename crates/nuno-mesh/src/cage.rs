@@ -598,27 +598,8 @@ fn build_with(garment: &PolyMesh, params: &CageParams, fine_m: f32) -> Result<Ca
 /// apart, as a separate flap whose millimetre springs read as torn every few frames.
 /// Never every component: the largest is always kept.
 fn small_components(garment: &PolyMesh, topo: &Topology, target_vertices: usize) -> (Vec<bool>, usize) {
-    let n = garment.n_vertices();
-    let mut component = vec![u32::MAX; n];
-    let mut n_components = 0u32;
-    let mut stack = Vec::new();
-    for s in 0..n {
-        if component[s] != u32::MAX {
-            continue;
-        }
-        component[s] = n_components;
-        stack.push(s as u32);
-        while let Some(v) = stack.pop() {
-            for &w in topo.vertex_neighbors.of(v as usize) {
-                if component[w as usize] == u32::MAX {
-                    component[w as usize] = n_components;
-                    stack.push(w);
-                }
-            }
-        }
-        n_components += 1;
-    }
-    let mut area = vec![0.0f64; n_components as usize];
+    let (component, n_components) = topo.components();
+    let mut area = vec![0.0f64; n_components];
     for (f, face) in garment.faces.iter().enumerate() {
         area[component[face.vertices()[0] as usize] as usize] += f64::from(garment.face_area(f));
     }

@@ -229,27 +229,33 @@ impl Topology {
 
     /// Number of connected components (over edges; isolated vertices count as one each).
     pub fn n_components(&self) -> usize {
+        self.components().1
+    }
+
+    /// Per vertex, its connected component (over edges; numbered 0, 1, … in the order
+    /// of their lowest vertex), and the number of components.
+    pub fn components(&self) -> (Vec<u32>, usize) {
         let n = self.vertex_neighbors.len();
-        let mut seen = vec![false; n];
+        let mut component = vec![u32::MAX; n];
         let mut stack = Vec::new();
-        let mut count = 0;
+        let mut count = 0u32;
         for s in 0..n {
-            if seen[s] {
+            if component[s] != u32::MAX {
                 continue;
             }
-            count += 1;
-            seen[s] = true;
+            component[s] = count;
             stack.push(s as u32);
             while let Some(v) = stack.pop() {
                 for &w in self.vertex_neighbors.of(v as usize) {
-                    if !seen[w as usize] {
-                        seen[w as usize] = true;
+                    if component[w as usize] == u32::MAX {
+                        component[w as usize] = count;
                         stack.push(w);
                     }
                 }
             }
+            count += 1;
         }
-        count
+        (component, count as usize)
     }
 
     /// Euler characteristic V - E + F.

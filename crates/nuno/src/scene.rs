@@ -87,9 +87,10 @@ const ATTACH_BAND_M: f32 = 0.06;
 /// Which particles hang on the body (follow their body point exactly).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum Attachment {
-    /// The top band (6 cm) of the highest boundary loop of the cage,
-    /// if the loop lies on the body at rest (mean distance under 2.5 cm): the
-    /// waistband of a skirt or pants, a blouse's neck.
+    /// In each piece of the cage (connected component), the top band (6 cm) of its
+    /// highest boundary loop, if the loop lies on the body at rest (mean distance under
+    /// 2.5 cm): the waistband of a skirt or pants, a blouse's neck; a suit's top at
+    /// its neck and its trousers or skirt at their waist.
     #[default]
     Auto,
     /// None: the garment rests on the body by collision and friction alone.
@@ -710,19 +711,28 @@ fn build_garment(
         Attachment::Auto => {
             let mean =
                 |l: &Vec<u32>, f: &dyn Fn(u32) -> f32| l.iter().map(|&v| f(v)).sum::<f32>() / l.len().max(1) as f32;
-            cage_topology
-                .boundary_loops
-                .iter()
-                .max_by(|a, b| mean(a, &|v| x0[v as usize].y).total_cmp(&mean(b, &|v| x0[v as usize].y)))
+            // Per piece of the garment (a suit's top and its trousers), its highest loop.
+            let (piece, n_pieces) = cage_topology.components();
+            let mut highest: Vec<Option<&Vec<u32>>> = vec![None; n_pieces];
+            for l in &cage_topology.boundary_loops {
+                let slot = &mut highest[piece[l[0] as usize] as usize];
+                if slot.is_none_or(|h| mean(l, &|v| x0[v as usize].y) > mean(h, &|v| x0[v as usize].y)) {
+                    *slot = Some(l);
+                }
+            }
+            let x0 = &x0;
+            highest
+                .into_iter()
+                .flatten()
                 .filter(|l| mean(l, &|v| anchors[v as usize].distance()) < 0.025)
-                .map(|l| {
+                .flat_map(|l| {
                     // Only its top band: an open front (a blouse's, a cardigan's) runs
                     // the neckline's loop down to the hem, and gluing that to the body
                     // held the front edges shut and pinned the hem to the hips.
                     let top = l.iter().map(|&v| x0[v as usize].y).fold(f32::NEG_INFINITY, f32::max);
-                    l.iter().copied().filter(|&v| x0[v as usize].y >= top - ATTACH_BAND_M).collect()
+                    l.iter().copied().filter(move |&v| x0[v as usize].y >= top - ATTACH_BAND_M)
                 })
-                .unwrap_or_default()
+                .collect()
         }
     };
     for &v in &attach {
