@@ -394,9 +394,11 @@ const FINE_FRACTION: f32 = 0.125;
 /// spacing, the cage is built again letting such short edges collapse through the
 /// slivers the garment already has (none may get thinner), and the one with the
 /// longer shortest edge is kept (the suit's: 8.3 mm, faces of 58 mm² and more).
-/// Garments without such detail keep the strict cage: relaxing the rule everywhere
-/// moved the blouse's cage, and its particles went 15 mm deep in CMU 02_01 instead of
-/// 4 mm.
+/// Garments without such detail keep the strict cage. Relaxed on every garment, the
+/// rule moved the blouse's cage, and its particles went 15.2 mm deep in CMU 02_01
+/// instead of 4.2 mm (relaxed for every edge, not only short ones: 3.2 mm, but the
+/// pants 1.6 mm deep instead of 0.0 and the blouse's detail surface 19.7 mm instead
+/// of 15.5).
 pub fn build_cage(garment: &PolyMesh, params: &CageParams) -> Result<Cage, MeshError> {
     let strict = build_with(garment, params, 0.0)?;
     let area: f32 = (0..garment.n_faces()).map(|f| garment.face_area(f)).sum();
