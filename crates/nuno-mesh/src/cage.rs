@@ -390,7 +390,7 @@ const FINE_FRACTION: f32 = 0.125;
 /// A garment with modelled detail far finer than the cage (belt loops, seam strips:
 /// slivers from the start) can leave the strict sliver rule with nothing to collapse
 /// there: the casual suit 02's shorts kept 96 cage edges under 5 mm, down to 0.7 mm,
-/// and faces of 1 mm². When the strict cage has an edge under an eighth of the
+/// and faces under 1 mm². When the strict cage has an edge under an eighth of the
 /// spacing, the cage is built again letting such short edges collapse through the
 /// slivers the garment already has (none may get thinner), and the one with the
 /// longer shortest edge is kept (the suit's: 8.3 mm, faces of 58 mm² and more).
@@ -549,7 +549,7 @@ fn build_with(garment: &PolyMesh, params: &CageParams, fine_m: f32) -> Result<Ca
     let mesh = PolyMesh::new(positions, faces);
     mesh.validate()?;
     let cage_topo = Topology::new(&mesh)?;
-    let kept_loops = topo.boundary_loops.iter().filter(|l| !dropped[l[0] as usize]).count();
+    let kept_loops = topo.boundary_loops.iter().filter(|l| l.first().is_some_and(|&v| !dropped[v as usize])).count();
     if cage_topo.boundary_loops.len() != kept_loops {
         return Err(MeshError::Empty("decimation changed the number of boundary loops"));
     }

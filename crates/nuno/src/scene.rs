@@ -207,8 +207,8 @@ pub struct SceneParams {
     /// fitted) into the clip's first pose; the clip plays from then on. Default 1.0.
     pub blend_in_s: f32,
     /// Where playback starts (s, finite, >= 0), counted from the clip's first frame
-    /// of motion ([`Clip::motion_start_s`]: a capture's leading
-    /// T-pose is not played). Default 0.
+    /// of motion ([`Clip::motion_start_s`]: a capture's leading T-pose is not
+    /// played). Default 0.
     pub clip_start_s: f64,
     /// Past the clip's end: hold the last frame (default; capture clips do not loop
     /// seamlessly, and a jump back to the start is a teleport) or loop.
@@ -715,7 +715,8 @@ fn build_garment(
             let (piece, n_pieces) = cage_topology.components();
             let mut highest: Vec<Option<&Vec<u32>>> = vec![None; n_pieces];
             for l in &cage_topology.boundary_loops {
-                let slot = &mut highest[piece[l[0] as usize] as usize];
+                let Some(&first) = l.first() else { continue };
+                let slot = &mut highest[piece[first as usize] as usize];
                 if slot.is_none_or(|h| mean(l, &|v| x0[v as usize].y) > mean(h, &|v| x0[v as usize].y)) {
                     *slot = Some(l);
                 }
