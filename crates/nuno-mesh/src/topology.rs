@@ -173,8 +173,11 @@ impl Topology {
     /// so each vertex is in at most one pair. Each pair is `[a, b]` with `a < b`, in
     /// ascending order. Neighbours along one edge of the opening are never paired (the
     /// way round between them is about their distance), and a hem's opposite sides are
-    /// farther apart than any gap of a closure.
+    /// farther apart than any gap of a closure. Both are on one piece of cloth (one
+    /// connected component): two pieces lying close (a T-shirt's hem over the waistband
+    /// of the trousers it comes with) are layers, not an opening.
     pub fn closure_pairs(&self, positions: &[Vec3], max_gap_m: f32) -> Vec<[u32; 2]> {
+        let (piece, _) = self.components();
         // Per boundary vertex: its loop, and its distance from the loop's start along it.
         let mut on_loop: Vec<(u32, usize, f32)> = Vec::new();
         let mut loop_length = Vec::with_capacity(self.boundary_loops.len());
@@ -208,7 +211,8 @@ impl Topology {
                     .enumerate()
                     .filter_map(|(k, b)| {
                         let d = (positions[b.0 as usize] - pa).norm();
-                        (b.0 != a.0 && d <= max_gap_m && around(a, b) > 4.0 * d).then_some((k, d))
+                        let same_piece = piece[a.0 as usize] == piece[b.0 as usize];
+                        (b.0 != a.0 && same_piece && d <= max_gap_m && around(a, b) > 4.0 * d).then_some((k, d))
                     })
                     .min_by(|x, y| x.1.total_cmp(&y.1))
                     .map(|(k, _)| k)

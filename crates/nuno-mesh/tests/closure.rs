@@ -46,7 +46,11 @@ fn the_edges_of_a_slit_are_paired_row_by_row() {
 fn only_the_buttoned_garments_have_long_closures() {
     for (file, buttoned) in [
         ("garments/makehuman-on-female/blouse_longsleeve_on_female.obj", true),
-        ("garments/makehuman-on-female/female_casualsuit01_on_female.obj", true),
+        // Its T-shirt's hem lies within 15 mm of its trousers' waistband along 10 cm:
+        // two pieces, layered, not an opening (it read as buttoned before closures
+        // were kept within a piece).
+        ("garments/makehuman-on-female/female_casualsuit01_on_female.obj", false),
+        ("garments/makehuman-on-female/female_elegantsuit01_on_female.obj", true),
         ("garments/makehuman-on-female/pants_on_female.obj", false),
         ("garments/makehuman-on-female/skirt_pencil_on_female.obj", false),
         ("garments/makehuman-on-female/helper-skirt_on_female.obj", false),

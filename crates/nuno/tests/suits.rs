@@ -1,5 +1,6 @@
 //! Two-piece garments (the shared MakeHuman suits: a top over trousers, shorts or a
-//! skirt) on the default body: each piece hangs on the body by its own top loop.
+//! skirt) on the default body: each piece hangs on the body by its own top loop, and
+//! no closure ties one piece to the other.
 
 use nuno::mesh::LengthUnit;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
@@ -35,5 +36,13 @@ fn each_piece_of_a_suit_hangs_by_its_own_top_loop() {
             let top = (0..x.len()).filter(|&v| piece[v] as usize == p).map(|v| x[v].y).fold(f32::MIN, f32::max);
             assert!(attached.iter().all(|&v| x[v as usize].y > top - 0.10), "{name}: piece {p} attached below its top");
         }
+        // Closures close openings within a piece: the casual suit 01's T-shirt hem lies
+        // within 15 mm of its trousers' waistband along 10 cm, and was tied to it (3
+        // pairs). The elegant suit's blouse keeps its buttoned front.
+        assert!(
+            g.closures.iter().all(|&[a, b]| piece[a as usize] == piece[b as usize]),
+            "{name}: a closure ties two pieces"
+        );
+        assert_eq!(!g.closures.is_empty(), name.contains("elegantsuit"), "{name}: {} closure pairs", g.closures.len());
     }
 }
