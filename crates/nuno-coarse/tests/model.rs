@@ -280,18 +280,14 @@ fn strain_limit_slides_cloth_held_on_a_surface() {
 /// `tie` joins them along the gap or not.
 fn two_panels(tie: bool) -> (Cloth, usize) {
     let (n, size) = (4u32, 0.2f32);
-    let left = shapes::grid(n, n, size, size, 0.0);
-    let right = shapes::grid(n, n, size, size, 0.0);
+    let panel = |dx: f32| {
+        let mut m = shapes::grid(n, n, size, size, 0.0);
+        m.positions.iter_mut().for_each(|p| p.x += dx);
+        m
+    };
+    let (left, right) = (panel(-0.105), panel(0.105));
     let per = left.positions.len() as u32;
-    let mut positions: Vec<Vec3> = left.positions.iter().map(|p| p - Vec3::new(0.105, 0.0, 0.0)).collect();
-    positions.extend(right.positions.iter().map(|p| p + Vec3::new(0.105, 0.0, 0.0)));
-    let mut faces = left.faces.clone();
-    faces.extend(right.faces.iter().map(|f| {
-        let mut f = *f;
-        f.vertices_mut().iter_mut().for_each(|v| *v += per);
-        f
-    }));
-    let mesh = PolyMesh::new(positions, faces);
+    let mesh = PolyMesh::joined(&[left, right]);
     let mut m = model_of(&mesh, &Material::default());
     let idx = |i: u32, k: u32| k * (n + 1) + i;
     if tie {

@@ -77,6 +77,24 @@ impl PolyMesh {
         PolyMesh { positions, faces, ..Default::default() }
     }
 
+    /// One mesh of several pieces, in order: each piece's faces renumbered after the
+    /// vertices of the pieces before it. Positions and faces only (no UVs or groups):
+    /// for scenes built of separate parts (limbs of a test body, two panels, a label
+    /// over a sheet).
+    pub fn joined(parts: &[PolyMesh]) -> PolyMesh {
+        let mut out = PolyMesh::default();
+        for part in parts {
+            let offset = out.positions.len() as u32;
+            out.positions.extend_from_slice(&part.positions);
+            out.faces.extend(part.faces.iter().map(|f| {
+                let mut f = *f;
+                f.vertices_mut().iter_mut().for_each(|v| *v += offset);
+                f
+            }));
+        }
+        out
+    }
+
     /// Number of vertices.
     pub fn n_vertices(&self) -> usize {
         self.positions.len()

@@ -147,26 +147,13 @@ fn impossible_targets_are_errors() {
     assert!(e.to_string().contains("at least 4"), "{e}");
 }
 
-/// `a` and `b` as one mesh (b's vertices after a's).
-fn joined(a: &PolyMesh, b: &PolyMesh) -> PolyMesh {
-    let n = a.n_vertices() as u32;
-    let mut positions = a.positions.clone();
-    positions.extend_from_slice(&b.positions);
-    let mut faces = a.faces.clone();
-    faces.extend(b.faces.iter().map(|f| match *f {
-        nuno_mesh::Face::Tri(t) => nuno_mesh::Face::Tri(t.map(|v| v + n)),
-        nuno_mesh::Face::Quad(q) => nuno_mesh::Face::Quad(q.map(|v| v + n)),
-    }));
-    PolyMesh::new(positions, faces)
-}
-
 #[test]
 fn a_piece_smaller_than_a_cage_vertex_rides_on_the_rest() {
     // A 1 m sheet and, 1 mm above it, a 1 cm label of its own: at 40 cage vertices each
     // stands for 250 cm² of cloth, and the label holds 1 cm².
     let sheet = nuno_mesh::shapes::grid(12, 12, 1.0, 1.0, 0.0);
     let label = nuno_mesh::shapes::grid(3, 3, 0.01, 0.01, 0.001);
-    let g = joined(&sheet, &label);
+    let g = PolyMesh::joined(&[sheet.clone(), label.clone()]);
     let cage = build_cage(&g, &CageParams { target_vertices: 40, ..CageParams::for_area(area(&g)) }).expect("builds");
     assert_eq!((cage.dropped_components, cage.dropped_vertices), (1, label.n_vertices()));
     assert!(cage.original_vertex.iter().all(|&v| (v as usize) < sheet.n_vertices()), "no cage vertex on the label");
@@ -181,7 +168,7 @@ fn a_piece_smaller_than_a_cage_vertex_rides_on_the_rest() {
     }
     // Two pieces of cloth each worth cage vertices are both kept.
     let other = nuno_mesh::shapes::grid(6, 6, 0.5, 0.5, 0.2);
-    let both = joined(&sheet, &other);
+    let both = PolyMesh::joined(&[sheet.clone(), other]);
     let cage =
         build_cage(&both, &CageParams { target_vertices: 40, ..CageParams::for_area(area(&both)) }).expect("builds");
     assert_eq!(cage.dropped_components, 0);

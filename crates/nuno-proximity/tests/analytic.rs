@@ -127,7 +127,7 @@ fn the_nearer_triangle_decides_not_the_nearer_vertex() {
     let p = centroid - 0.01 * out;
     let b = uv_sphere(p + (0.015 + 0.05) * out, 0.05, 48, 24);
     let na = a.positions.len() as u32;
-    let both = joined([a, b]);
+    let both = PolyMesh::joined(&[a, b]);
     let surface = BodySurface::new(&both).expect("two closed parts");
     let view = BodyView::still(&both.positions);
     let nearest = |range: std::ops::Range<u32>| {
@@ -216,7 +216,7 @@ fn the_refresh_finds_the_nearer_of_two_limbs_no_walk_reaches() {
     let a = uv_sphere(Vec3::new(-0.1, 0.0, 0.0), 0.08, 24, 12);
     let b = uv_sphere(Vec3::new(0.1, 0.0, 0.0), 0.08, 24, 12);
     let offset = a.positions.len() as u32;
-    let legs = joined([a, b]);
+    let legs = PolyMesh::joined(&[a, b]);
     let surface = BodySurface::new(&legs).expect("two closed balls");
     let mut oracle = Oracle::new(&surface, &legs.positions).expect("oracle");
     // Point 2 (the landmark restarts visit it on the third refresh only, phase 2 of
@@ -265,7 +265,7 @@ fn a_part_that_sweeps_over_the_point_within_a_frame_is_tracked() {
     let ball = |x: f32| uv_sphere(Vec3::new(x, 0.0, 0.0), 0.08, 48, 24);
     let a = ball(-0.1);
     let n_a = a.positions.len();
-    let legs_at = |bx: f32| joined([a.clone(), ball(bx)]);
+    let legs_at = |bx: f32| PolyMesh::joined(&[a.clone(), ball(bx)]);
     let start = legs_at(0.095);
     let surface = BodySurface::new(&start).expect("two closed balls");
     let points = [Vec3::new(-0.015, 0.0, 0.0)];
@@ -323,7 +323,7 @@ fn a_point_keeps_the_part_its_walks_lost() {
     let body_at = |a_scale: f32, b: Vec3, c: Vec3| {
         let mut swollen = a.clone();
         swollen.positions.iter_mut().for_each(|q| *q *= a_scale);
-        joined([swollen, small(b), small(c)])
+        PolyMesh::joined(&[swollen, small(b), small(c)])
     };
     let depth_in_a = 0.003;
     let plane = (p - 0.005 * n).dot(&n);
@@ -353,20 +353,4 @@ fn a_point_keeps_the_part_its_walks_lost() {
     }
     let truth = oracle.query(p);
     assert!(truth.inside && (truth.distance - depth_in_a).abs() < 5e-4, "the point ends 3 mm inside A: {truth:?}");
-}
-
-/// One mesh of several closed parts (the later parts' faces renumbered after the
-/// earlier parts' vertices), as a body of separate limbs.
-fn joined<const N: usize>(parts: [PolyMesh; N]) -> PolyMesh {
-    let mut body = PolyMesh::default();
-    for part in parts {
-        let k = body.positions.len() as u32;
-        body.positions.extend(&part.positions);
-        body.faces.extend(part.faces.iter().map(|f| {
-            let mut f = *f;
-            f.vertices_mut().iter_mut().for_each(|v| *v += k);
-            f
-        }));
-    }
-    body
 }

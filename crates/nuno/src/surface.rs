@@ -386,13 +386,7 @@ mod tests {
         let p = mid - 0.01 * out;
         let b = uv_sphere(p + 0.065 * out, 0.05, 48, 24);
         let na = a.positions.len();
-        let mut body = a;
-        body.positions.extend(&b.positions);
-        body.faces.extend(b.faces.iter().map(|f| {
-            let mut f = *f;
-            f.vertices_mut().iter_mut().for_each(|v| *v += na as u32);
-            f
-        }));
+        let body = PolyMesh::joined(&[a, b]);
         let surface = BodySurface::new(&body).expect("two closed parts");
         let view = BodyView::still(&body.positions);
         let truth = Oracle::new(&surface, &body.positions).expect("oracle").query(p);
