@@ -93,9 +93,7 @@ pub struct BvhImport {
     /// The file's up axis.
     pub up: Option<UpAxis>,
     /// Repair capture glitches faster than this (°/s; [`Clip::repair_glitches`]);
-    /// `None` keeps the data as it is. Default 2,500°/s: a pirouette turns the hips at
-    /// ~1,000°/s and a kick swings the leg at ~1,500°/s, while a solver flip of 90–180°
-    /// within 1/120 s is 10,000–20,000°/s.
+    /// `None` keeps the data as it is. Default [`FASTEST_LIMB_DEG_PER_S`].
     pub repair_glitches_deg_per_s: Option<f32>,
     /// Start the clip's motion after a leading calibration pose
     /// ([`Bvh::calibration_frames`], [`Clip::set_motion_start_frame`]). Default true: a
@@ -110,7 +108,7 @@ impl Default for BvhImport {
         BvhImport {
             metres_per_unit: None,
             up: None,
-            repair_glitches_deg_per_s: Some(2500.0),
+            repair_glitches_deg_per_s: Some(FASTEST_LIMB_DEG_PER_S),
             skip_calibration_pose: true,
         }
     }
@@ -121,10 +119,12 @@ impl Default for BvhImport {
 /// and limbs by degrees.
 const BIND_POSE_TOLERANCE_DEG: f32 = 0.01;
 
-/// Leaving the bind pose faster than this (°/s, some joint) marks it a calibration
-/// pose ([`Bvh::calibration_frames`]): the glitch repair's default bound, beyond a
-/// kick (~1,500°/s).
-const CALIBRATION_JUMP_DEG_PER_S: f64 = 2500.0;
+/// Faster than any limb turns (°/s): a pirouette turns the hips at ~1,000°/s and a
+/// kick swings the leg at ~1,500°/s, while a solver flip of 90–180° within 1/120 s is
+/// 10,000–20,000°/s. The glitch repair's default bound
+/// ([`BvhImport::repair_glitches_deg_per_s`]), and how fast leaving the bind pose
+/// marks it a calibration pose ([`Bvh::calibration_frames`]).
+pub const FASTEST_LIMB_DEG_PER_S: f32 = 2500.0;
 
 struct Tokens<'a> {
     lines: Vec<(usize, Vec<&'a str>)>,
@@ -380,7 +380,7 @@ impl Bvh {
     /// How many leading frames are a calibration pose, not motion: frames that hold
     /// the skeleton's bind pose (every rotation channel within 0.01° of zero), left for
     /// the first motion frame by a jump no limb makes (some joint turning faster than
-    /// 2,500°/s, the glitch repair's bound). CMU 07_01 and 09_11 open with one such
+    /// [`FASTEST_LIMB_DEG_PER_S`], the glitch repair's bound). CMU 07_01 and 09_11 open with one such
     /// frame, their T-pose (the next frame turns a joint by 79° and 112° within
     /// 1/120 s). 0 when frame 0 is motion, when the bind pose is left smoothly (a
     /// clip that starts from it), or when no frame leaves it.
@@ -401,7 +401,7 @@ impl Bvh {
         }
         let jump =
             (0..self.joints.len()).map(|j| self.local(k - 1, j).0.angle_to(&self.local(k, j).0)).fold(0.0, f32::max);
-        if f64::from(jump.to_degrees()) > CALIBRATION_JUMP_DEG_PER_S * self.frame_time_s { k } else { 0 }
+        if f64::from(jump.to_degrees()) > f64::from(FASTEST_LIMB_DEG_PER_S) * self.frame_time_s { k } else { 0 }
     }
 
     /// Global joint positions of frame `f` in file units and axes.
