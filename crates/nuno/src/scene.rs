@@ -104,8 +104,10 @@ pub enum Attachment {
 pub enum Closures {
     /// Openings whose two edges lie within [`CLOSURE_GAP_M`] of each other at rest
     /// along at least [`CLOSURE_MIN_SPAN_M`] (a buttoned front): tied pair by pair
-    /// ([`Topology::closure_pairs`], [`nuno_coarse::ClothModel::tie`]). Shorter ones
-    /// stay open (the pencil skirt's back vent, 4 cm, which a stride opens).
+    /// ([`Topology::closure_pairs`], [`nuno_coarse::ClothModel::tie`]), and each end
+    /// of a pair braced to the cloth behind the other end ([`closure_braces`]) so
+    /// that the two edges keep the side they lie on. Shorter ones stay open (the
+    /// pencil skirt's back vent, 4 cm, which a stride opens).
     #[default]
     Auto,
     /// No opening is closed.
@@ -141,6 +143,23 @@ pub enum CollisionRegion {
     Joints(Vec<String>),
 }
 
+/// Which of a garment's particles the forearms push.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ForearmContact {
+    /// Only particles that lie on an arm at rest (sleeves: their nearest body vertex
+    /// weighs most on the upper arm or below). In a walk the forearms swing beside the
+    /// hips at the height of a top's hem, and the hem caught on one rode up with it:
+    /// the shared blouse's hem rose 12–14 cm on CMU 02_01, every run, and stayed on
+    /// the forearm for a second. A long sleeve lies between that forearm and the hem,
+    /// and cloth–cloth contact is not modelled; so the forearm passes the hem instead.
+    /// The hands still push all cloth (a hand on the belly holds the top against it),
+    /// and the surface stage still lifts the visible surface off the forearms.
+    #[default]
+    Sleeves,
+    /// Every particle, as every other body part of the collision region.
+    AllCloth,
+}
+
 /// One garment to put on the body.
 #[derive(Clone, Debug)]
 pub struct GarmentSpec {
@@ -158,6 +177,8 @@ pub struct GarmentSpec {
     pub attachment: Attachment,
     /// Which body parts it collides with.
     pub collision: CollisionRegion,
+    /// Which of its particles the forearms of that region push.
+    pub forearms: ForearmContact,
     /// Which openings are closed.
     pub closures: Closures,
     /// The visible surface (PN triangles, detail collision, wrinkles; method.md section
@@ -176,6 +197,7 @@ impl GarmentSpec {
             sim: SimParams::default(),
             attachment: Attachment::Auto,
             collision: CollisionRegion::Auto,
+            forearms: ForearmContact::Sleeves,
             closures: Closures::Auto,
             surface: Some(SurfaceParams::default()),
         }
@@ -257,6 +279,19 @@ pub struct Garment {
     pub collision_surface: BodySurface,
     /// The cage vertex pairs tied to close its openings ([`Closures`]).
     pub closures: Vec<[u32; 2]>,
+    /// The braces that keep each closure's edges on their rest sides
+    /// ([`closure_braces`]), tied like the closures.
+    pub closure_braces: Vec<[u32; 2]>,
+    /// Per body vertex, whether it is on a forearm that only some particles collide
+    /// with ([`ForearmContact::Sleeves`]); empty where every particle collides with
+    /// the whole region.
+    forearm_vertex: Vec<bool>,
+    /// Per particle, whether it passes the forearms (off the arms at rest); empty as
+    /// `forearm_vertex`.
+    passes_forearms: Vec<bool>,
+    /// The collision region without the forearms, where particles that pass them are
+    /// tested when a forearm is their nearest part; `None` as `forearm_vertex`.
+    off_forearms: Option<OffForearms>,
     /// Whether the last frame ended with springs overstretched (warned once per tear).
     overstretched: bool,
     /// Joints of those parts.
@@ -447,21 +482,51 @@ impl Scene {
 
     /// How deep each coarse particle of garment `g` is inside the body parts it
     /// collides with (m; 0 outside), by the exact oracle of its collision region.
+    ///
+    /// A particle that passes the forearms ([`ForearmContact::Sleeves`]) is measured
+    /// against the region without them.
     pub fn penetration(&mut self, g: usize) -> Vec<f32> {
         let epoch = self.epoch;
         let Some(gr) = self.garments.get_mut(g) else { return Vec::new() };
         gr.oracle.ensure(epoch, &self.body_cur);
-        depths(&gr.oracle, &gr.cloth.state().x)
+        let mut d = depths(&gr.oracle, &gr.cloth.state().x);
+        if let Some(OffForearms { oracle: o, .. }) = gr.off_forearms.as_mut() {
+            o.ensure(epoch, &self.body_cur);
+            for ((di, &x), _) in d.iter_mut().zip(&gr.cloth.state().x).zip(&gr.passes_forearms).filter(|(_, p)| **p) {
+                *di = depth(o, x);
+            }
+        }
+        d
     }
 
     /// The same for each detail vertex of garment `g`'s surface this frame (empty
     /// without a surface): the measure of the visible cloth.
+    ///
+    /// A detail vertex on a coarse triangle whose three particles pass the forearms
+    /// ([`ForearmContact::Sleeves`]) is measured against the region without them, as
+    /// those particles are; the surface stage still lifts it off a forearm it meets,
+    /// up to its raise cap.
     pub fn detail_penetration(&mut self, g: usize) -> Vec<f32> {
         let epoch = self.epoch;
         let Some(gr) = self.garments.get_mut(g) else { return Vec::new() };
         let Some(ds) = gr.detail_surface.as_ref() else { return Vec::new() };
         gr.oracle.ensure(epoch, &self.body_cur);
-        depths(&gr.oracle, ds.positions())
+        let mut d = depths(&gr.oracle, ds.positions());
+        if let Some(OffForearms { oracle: o, .. }) = gr.off_forearms.as_mut() {
+            o.ensure(epoch, &self.body_cur);
+            let tess = ds.tessellation();
+            for (k, (di, &x)) in d.iter_mut().zip(ds.positions()).enumerate() {
+                let (t, _) = tess.owner(k);
+                let passes = tess
+                    .triangles()
+                    .get(t as usize)
+                    .is_some_and(|tri| tri.iter().all(|&c| gr.passes_forearms[c as usize]));
+                if passes {
+                    *di = depth(o, x);
+                }
+            }
+        }
+        d
     }
 
     /// Advances the scene by one frame of `dt_s` seconds.
@@ -557,6 +622,95 @@ impl Scene {
     }
 }
 
+/// The collision region of a garment without its forearms, for the particles that
+/// pass them ([`ForearmContact::Sleeves`]): its own nearest-vertex cache (the same
+/// walks, grid and re-seeds as the region's) and exact oracle (their depth).
+#[derive(Debug)]
+struct OffForearms {
+    surface: BodySurface,
+    cache: NearestCache,
+    oracle: Oracle,
+}
+
+/// Per joint of `skeleton`: whether it is on an arm (the upper arms, `LeftArm` and
+/// `RightArm`, and everything below them) and whether it is a forearm (from
+/// `LeftForeArm` / `RightForeArm` down to the hand, which is not). Rigs name these
+/// joints as the retargeter's target does; a rig without them has no arms here.
+fn arm_joints(skeleton: &nuno_body::Skeleton) -> (Vec<bool>, Vec<bool>) {
+    let below = |root: &str, stop: Option<&str>| {
+        let mut on = vec![false; skeleton.len()];
+        let stop = stop.and_then(|n| skeleton.find(n));
+        let mut stack: Vec<usize> = skeleton.find(root).into_iter().collect();
+        while let Some(j) = stack.pop() {
+            if Some(j) != stop {
+                on[j] = true;
+                stack.extend(skeleton.children(j));
+            }
+        }
+        on
+    };
+    let or = |a: Vec<bool>, b: Vec<bool>| a.iter().zip(&b).map(|(&x, &y)| x || y).collect::<Vec<bool>>();
+    let arm = or(below("LeftArm", None), below("RightArm", None));
+    let forearm = or(below("LeftForeArm", Some("LeftHand")), below("RightForeArm", Some("RightHand")));
+    (arm, forearm)
+}
+
+/// Braces for closure `pairs` on a cage: each end of a pair tied to the cage
+/// neighbours of the other end that are not themselves closure ends (the cloth behind
+/// that edge, off its line: inward, or along the hem at a corner), pairs `[a, b]` with
+/// `a < b`, in order, without repeats.
+///
+/// A tie holds the distance between two edges, not their order: the shared blouse's
+/// fronts overlap by 6–8 mm at rest, one 3 mm over the other, and on the first frame
+/// (the collision margin lifting the lower one) the tied edges passed each other and
+/// settled as far apart side by side, opening a 7–11 mm slit from the neckline to the
+/// hem. Tied also to the cloth behind the other edge, an end keeps its rest side of
+/// it: the triangle of the pair and the brace has its three sides held.
+pub fn closure_braces(topo: &Topology, pairs: &[[u32; 2]]) -> Vec<[u32; 2]> {
+    let mut paired = vec![false; topo.vertex_neighbors.len()];
+    for &v in pairs.iter().flatten() {
+        if let Some(p) = paired.get_mut(v as usize) {
+            *p = true;
+        }
+    }
+    let mut braces = Vec::new();
+    for &[a, b] in pairs {
+        for (end, other) in [(a, b), (b, a)] {
+            for &n in topo.vertex_neighbors.of(other as usize) {
+                let brace = [end.min(n), end.max(n)];
+                if !paired[n as usize] && !braces.contains(&brace) {
+                    braces.push(brace);
+                }
+            }
+        }
+    }
+    braces
+}
+
+/// For each end of each closure pair (`[a, b]`: a, then b), how far its partner lies
+/// over the end's own cloth at positions `x` (m): along the direction from the end
+/// to the mean of its interior cage neighbours, positive where two fronts overlap,
+/// negative where the partner lies beyond the end's edge. `None` for an end with no
+/// interior neighbour (a hem corner at the foot of a placket). A closure that holds
+/// keeps every sign it has at rest ([`closure_braces`]).
+pub fn closure_overlaps(topo: &Topology, pairs: &[[u32; 2]], x: &[Vec3]) -> Vec<Option<f32>> {
+    let on_boundary = topo.boundary_vertices();
+    let mut out = Vec::with_capacity(2 * pairs.len());
+    for &[a, b] in pairs {
+        for (end, partner) in [(a, b), (b, a)] {
+            let (sum, k) = topo
+                .vertex_neighbors
+                .of(end as usize)
+                .iter()
+                .filter(|&&n| !on_boundary[n as usize])
+                .fold((Vec3::zeros(), 0), |(s, k), &n| (s + x[n as usize], k + 1));
+            let inward = (sum / k.max(1) as f32 - x[end as usize]).try_normalize(1e-9);
+            out.push(inward.filter(|_| k > 0).map(|u| (x[partner as usize] - x[end as usize]).dot(&u)));
+        }
+    }
+    out
+}
+
 /// The closure pairs of a cage (gap ≤ [`CLOSURE_GAP_M`]) grouped into openings (pairs
 /// within [`CLOSURE_CHAIN_M`] of each other chain into one), and of those the openings
 /// at least [`CLOSURE_MIN_SPAN_M`] long.
@@ -628,6 +782,8 @@ fn build_garment(
         Closures::None => Vec::new(),
     };
     model.tie(&x0, &closures).map_err(coarse_err)?;
+    let braces = closure_braces(&cage_topology, &closures);
+    model.tie(&x0, &braces).map_err(coarse_err)?;
 
     // The body parts this garment collides with.
     let strongest = |v: usize| {
@@ -676,12 +832,34 @@ fn build_garment(
     let mut cache = NearestCache::new(n, params.cache);
     cache.set_point_neighbors(cage_topology.vertex_neighbors.clone())?;
     cache.update(&surface, view, &x0, &mut oracle, 0);
+    let mut rest_vertex = Vec::with_capacity(n);
     let anchors: Vec<Anchor> = (0..n)
         .map(|i| {
             let c = cache.query(&surface, view, i, x0[i]);
+            rest_vertex.push(c.vertex);
             Anchor::record(&surface, view, c.triangle, c.bary, x0[i])
         })
         .collect();
+    // Which particles pass the forearms (ForearmContact::Sleeves): those off the arms
+    // at rest, where the region has forearms and cloth on them and off them.
+    let (arm, forearm) = arm_joints(&body.skeleton);
+    let mut forearm_vertex: Vec<bool> = (0..body.skin.rest.n_vertices()).map(|v| forearm[strongest(v)]).collect();
+    let mut passes_forearms: Vec<bool> = rest_vertex.iter().map(|&v| !arm[strongest(v as usize)]).collect();
+    let region_has_forearms = surface.vertices().iter().any(|&v| forearm_vertex[v as usize]);
+    let off_forearms =
+        if spec.forearms == ForearmContact::Sleeves && region_has_forearms && passes_forearms.iter().any(|&p| p) {
+            let rest_keep: Vec<bool> = keep.iter().zip(&forearm_vertex).map(|(&k, &f)| k && !f).collect();
+            let surface = whole.region(&rest_keep, &body.skin.rest.positions)?;
+            let mut oracle = Oracle::new(&surface, view.current)?;
+            let mut cache = NearestCache::new(n, params.cache);
+            cache.set_point_neighbors(cage_topology.vertex_neighbors.clone())?;
+            cache.update(&surface, view, &x0, &mut oracle, 0);
+            Some(OffForearms { surface, cache, oracle })
+        } else {
+            forearm_vertex = Vec::new();
+            passes_forearms = Vec::new();
+            None
+        };
     let gap_m = anchors.iter().map(Anchor::distance).fold(f32::INFINITY, f32::min);
     if !(gap_m <= MAX_REST_GAP_M) {
         return Err(SceneError::OffBody { garment: name.clone(), gap_m });
@@ -767,6 +945,10 @@ fn build_garment(
         attachments,
         collision_surface: surface,
         closures,
+        closure_braces: braces,
+        forearm_vertex,
+        passes_forearms,
+        off_forearms,
         overstretched: false,
         collision_joints,
         oracle,
@@ -829,6 +1011,10 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
         let x = &g.cloth.state().x;
         g.cache.update(surface, &start, x, &mut g.oracle, frame.epoch);
         g.cache.refresh(surface, &start, x);
+        if let Some(off) = g.off_forearms.as_mut() {
+            off.cache.update(&off.surface, &start, x, &mut off.oracle, frame.epoch);
+            off.cache.refresh(&off.surface, &start, x);
+        }
         distance_bounds(&g.cache, surface, &start, x, g.longest_edge, &mut g.distance_bound);
     });
     g.follow_weight.clear();
@@ -854,6 +1040,9 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
         contacts: 0,
         repushes: 0,
         body_step: 0.0,
+        forearm_vertex: &g.forearm_vertex,
+        passes_forearms: &g.passes_forearms,
+        off_forearms: g.off_forearms.as_mut().map(|o| (&o.surface, &mut o.cache)),
     };
     let start = std::time::Instant::now();
     let report =
@@ -944,6 +1133,11 @@ struct BodyHook<'a> {
     contacts: u32,
     repushes: u32,
     body_step: f32,
+    /// [`Garment::forearm_vertex`], [`Garment::passes_forearms`] and the surface and
+    /// cache of [`Garment::off_forearms`].
+    forearm_vertex: &'a [bool],
+    passes_forearms: &'a [bool],
+    off_forearms: Option<(&'a BodySurface, &'a mut NearestCache)>,
 }
 
 impl StepHook for BodyHook<'_> {
@@ -1007,13 +1201,13 @@ impl StepHook for BodyHook<'_> {
 
 /// How deep each point is inside the oracle's surface (m; 0 outside).
 fn depths(oracle: &Oracle, points: &[Vec3]) -> Vec<f32> {
-    points
-        .iter()
-        .map(|&p| {
-            let a = oracle.query(p);
-            if a.inside { a.distance } else { 0.0 }
-        })
-        .collect()
+    points.iter().map(|&p| depth(oracle, p)).collect()
+}
+
+/// How deep `p` is inside the oracle's surface (m; 0 outside).
+fn depth(oracle: &Oracle, p: Vec3) -> f32 {
+    let a = oracle.query(p);
+    if a.inside { a.distance } else { 0.0 }
 }
 
 /// Most pushes out of the body per particle and collision pass. A push along the
@@ -1027,6 +1221,21 @@ fn depths(oracle: &Oracle, points: &[Vec3]) -> Vec<f32> {
 const MAX_PUSHES: u32 = 3;
 
 impl BodyHook<'_> {
+    /// The body near particle `i` at `p`, as the cache tracks it; for a particle that
+    /// passes the forearms ([`ForearmContact::Sleeves`]) and finds one nearest, the
+    /// rest of the region instead (a forearm over the torso would otherwise hide the
+    /// torso under it: measured, a hip particle 10 mm inside while the forearm was its
+    /// nearest part).
+    fn track(&mut self, i: usize, p: Vec3) -> nuno_proximity::Contact {
+        let c = self.cache.track(self.surface, &self.view, i, p);
+        match self.off_forearms.as_mut() {
+            Some((surface, cache)) if self.passes_forearms[i] && self.forearm_vertex[c.vertex as usize] => {
+                cache.track(surface, &self.view, i, p)
+            }
+            _ => c,
+        }
+    }
+
     /// Collision of free particle `i`, which moved by `travel` (m, with the body's
     /// approach) since it was last tracked: tracked unless its distance bound keeps it
     /// clear, pushed out to the margin if inside it; its contact if within 1.5 margins.
@@ -1038,7 +1247,7 @@ impl BodyHook<'_> {
         if self.bound[i] > 2.0 * self.margin + 0.002 {
             return None;
         }
-        let mut c = self.cache.track(self.surface, &self.view, i, state.x[i]);
+        let mut c = self.track(i, state.x[i]);
         self.bound[i] = c.signed_distance;
         if c.signed_distance >= 1.5 * self.margin {
             return None;
@@ -1056,7 +1265,7 @@ impl BodyHook<'_> {
             if pushes == MAX_PUSHES || (pushes == 1 && c.signed_distance >= 0.0) {
                 return Some(contact);
             }
-            c = self.cache.track(self.surface, &self.view, i, state.x[i]);
+            c = self.track(i, state.x[i]);
             if c.signed_distance >= 0.0 {
                 return Some(contact);
             }

@@ -11,10 +11,12 @@
 //! frame. Measured today (docs/pipeline.md): the pencil skirt and the pants in the walk
 //! meet every bound in every run of the spread (the pants since the strain limiter's
 //! 24 passes and the cache's memory of its last triangle: 10.2% before); the long skirt
-//! in the walk the depth bound; the blouse (3.6–4.2 mm) misses it where skinning folds
-//! the armpits, a pencil skirt cannot quite follow a run's strides in every run of the
+//! in the walk the depth bound; the blouse (3.4–26.1 mm, median 4.0, since its front
+//! is braced shut: 3.6–4.2 mm open) misses it where skinning folds the armpits, a
+//! pencil skirt cannot quite follow a run's strides in every run of the
 //! spread (0.0–8.2 mm, median 1.2), and the dance tears the long skirt. Strain peaks
-//! at 39–66% in the walk for the long skirt and the blouse, 8.8–10.2% in the run (since
+//! at 39–66% in the walk for the long skirt and the blouse (90% in one run of seven
+//! for the blouse's cuff), 8.8–10.2% in the run (since
 //! its T-pose is no longer played: 9.3–11.0% before). For skirts the test measures how much more girth the
 //! legs demand than the skirt has ([`girth_demand`]): over 10% at full stride for the
 //! long skirt in the walk and the pencil skirt in the run, so there the strain bound
@@ -62,6 +64,9 @@ struct Outcome {
     closures: usize,
     worst_closure_strain: f32,
     worst_closure_opening_mm: f32,
+    /// Closure pair ends found on the other side of their partner than at rest, summed
+    /// over frames (a tie holds the distance, the braces the side).
+    closure_sides_flipped: usize,
     ms_per_frame: f64,
 }
 
@@ -98,11 +103,14 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         closures: 0,
         worst_closure_strain: 0.0,
         worst_closure_opening_mm: 0.0,
+        closure_sides_flipped: 0,
         ms_per_frame: 0.0,
     };
     let skirt = garment.contains("skirt");
     let bands = if skirt { girth_bands(&scene.garments()[0].cage.mesh.positions) } else { Vec::new() };
     o.closures = scene.garments()[0].closures.len();
+    let g0 = &scene.garments()[0];
+    let rest_sides = nuno::scene::closure_overlaps(&g0.cage_topology, &g0.closures, &g0.cage.mesh.positions);
     // Never consulted (the cache copies below are seeded), but `update` takes one.
     let mut unused_oracle =
         Oracle::new(&scene.garments()[0].collision_surface, scene.body_positions()).expect("oracle");
@@ -140,6 +148,12 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
             o.worst_closure_strain = o.worst_closure_strain.max(now / rest - 1.0);
             o.worst_closure_opening_mm = o.worst_closure_opening_mm.max(1e3 * (now - rest));
         }
+        let sides = nuno::scene::closure_overlaps(&g.cage_topology, &g.closures, &x);
+        o.closure_sides_flipped += sides
+            .iter()
+            .zip(&rest_sides)
+            .filter(|(now, rest)| matches!((now, rest), (Some(n), Some(r)) if n * r <= 0.0))
+            .count();
         for (i, a) in g.attached() {
             let d = (a.place(&g.collision_surface, &view) - x[*i as usize]).norm() * 1e3;
             o.worst_attach_mm = o.worst_attach_mm.max(d);
@@ -297,10 +311,11 @@ fn garments_ride_real_motion() {
         };
         let line = if o.closures > 0 {
             format!(
-                "{line}; {} closure pairs tied, strained at most {:.1}% (opened by at most {:.2} mm)",
+                "{line}; {} closure pairs tied, strained at most {:.1}% (opened by at most {:.2} mm), {} pair ends on the other side of their partner (summed over frames)",
                 o.closures,
                 100.0 * o.worst_closure_strain,
-                o.worst_closure_opening_mm
+                o.worst_closure_opening_mm,
+                o.closure_sides_flipped
             )
         } else {
             line
@@ -327,6 +342,10 @@ fn garments_ride_real_motion() {
         // else has a closure.
         assert_eq!(o.closures > 0, garment.contains("blouse"), "{line}");
         assert!(o.worst_closure_opening_mm < 3.0, "the front opens: {line}");
+        // And its edges keep their sides: tied alone, the fronts (overlapping by 6–8 mm
+        // at rest) passed each other on the first frame and lay side by side, a slit
+        // from the neckline to the hem, at the tied distance.
+        assert_eq!(o.closure_sides_flipped, 0, "the front's edges cross: {line}");
         // The skin may stretch the waistband or neckline; the springs between attached
         // particles stay within the strain limit (8%) plus what 8 projection passes
         // leave (before: the blouse's neckline 48% on this walk).

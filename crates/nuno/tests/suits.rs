@@ -2,10 +2,9 @@
 //! skirt) on the default body: each piece hangs on the body by its own top loop, and
 //! no closure ties one piece to the other.
 
-use nuno::mesh::LengthUnit;
-use nuno::mesh::obj::{ObjReadOptions, read_obj};
-use nuno::{GarmentSpec, MotionSource, Scene, SceneParams};
-use nuno_testkit::shared_data;
+mod common;
+
+use nuno::{MotionSource, Scene, SceneParams};
 
 /// Only the garment's highest loop used to be attached (the top's neck): the bottom
 /// hung on collision and friction alone, slid, and tore at the hips (CMU 02_01, 2 s:
@@ -15,13 +14,7 @@ fn each_piece_of_a_suit_hangs_by_its_own_top_loop() {
     for name in
         ["female_casualsuit01_on_female.obj", "female_casualsuit02_on_female.obj", "female_elegantsuit01_on_female.obj"]
     {
-        let (mesh, _) = read_obj(
-            &shared_data(&format!("garments/makehuman-on-female/{name}")),
-            ObjReadOptions { unit: LengthUnit::Decimetre },
-        )
-        .expect("loads");
-        let mut spec = GarmentSpec::new(name, mesh);
-        spec.surface = None;
+        let spec = common::coarse_garment(name);
         let body = nuno::assets::default_body().expect("embedded body");
         let scene = Scene::new(body, MotionSource::Rest, vec![spec], SceneParams::default()).expect("builds");
         let g = &scene.garments()[0];

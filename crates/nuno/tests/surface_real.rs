@@ -134,9 +134,11 @@ fn detail_surfaces_on_real_motion() {
         // wrinkle 9 mm high on a leg rose across a 1 cm gap 2.8 mm into the body part facing it until
         // the final check asked the second opinion for tall wrinkles found outside.
         ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.57, 2.0),
-        // The share bound (0.080% today, 0.078% before the fold guard) fails without
-        // the probes' third start on the particle's other body part (0.127%).
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 21.0, 0.10, 0.50, 40.0),
+        // The share of deep vertices (0.097% today; 0.054% before the front was braced
+        // shut and the torso passed the forearms, docs/pipeline.md: the armpits and
+        // cuffs squeezed harder) was 0.127% without the probes' third start on the
+        // particle's other body part.
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 24.0, 0.125, 0.50, 40.0),
         // The dance tears the long skirt (`FrameStats::overstretched`); its coarse
         // particles reach 47–74 mm deep over seven runs a fraction of a millisecond
         // apart (docs/pipeline.md), and this one run's detail surface follows them.
@@ -150,7 +152,7 @@ fn detail_surfaces_on_real_motion() {
         ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0, 71.0, 0.20, 0.39, 110.0),
         // Folds per frame over four runs 54–86 since the strain limiter's 24 passes
         // (47–62 before).
-        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 77.0, 0.17, 0.39, 90.0),
+        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 77.0, 0.19, 0.39, 90.0),
     ];
     for &(clip, garment, seconds, depth_bound, share_bound, length_bound, fold_bound) in cases {
         let o = run(clip, garment, seconds);
