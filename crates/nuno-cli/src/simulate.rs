@@ -7,7 +7,7 @@ use nuno::body::bvh::Bvh;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
 use nuno::mesh::{LengthUnit, PolyMesh};
 use nuno::proximity::FollowPolicy;
-use nuno::{GarmentSpec, MotionSource, Scene, SceneParams, StageTable};
+use nuno::{ForearmContact, GarmentSpec, MotionSource, Scene, SceneParams, StageTable};
 
 #[derive(clap::Args)]
 pub(crate) struct SimulateArgs {
@@ -36,6 +36,10 @@ pub(crate) struct SimulateArgs {
     /// Carry particles with the body (M6): none, contact or all.
     #[arg(long, default_value = "none")]
     follow: String,
+    /// Which cloth the forearms push: sleeves (cloth on an arm at rest; a top's hem
+    /// passes them instead of being hooked) or all.
+    #[arg(long, default_value = "sleeves")]
+    forearms: String,
     /// Which garment meshes to write per frame: coarse (the simulated cage), detail
     /// (the PN surface with wrinkles and shading normals) or both.
     #[arg(long, default_value = "both")]
@@ -82,14 +86,16 @@ pub(crate) fn garment_specs(paths: &[PathBuf], units: &str) -> anyhow::Result<Ve
 }
 
 pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
-    let body = nuno::assets::load_body(&args.body).with_context(|| format!("loading body {}", args.body))?;
-    let clip = Bvh::read(&args.clip)?.to_clip(Default::default())?;
-    let seconds = crate::seconds_arg(args.seconds, clip.motion_duration_s())?;
     let follow = match args.follow.as_str() {
         "none" => FollowPolicy::None,
         "contact" => FollowPolicy::CONTACT,
         "all" => FollowPolicy::All,
         f => bail!("--follow {f:?}: use none, contact or all"),
+    };
+    let forearms = match args.forearms.as_str() {
+        "sleeves" => ForearmContact::Sleeves,
+        "all" => ForearmContact::AllCloth,
+        f => bail!("--forearms {f:?}: use sleeves or all"),
     };
     let (write_coarse, write_detail) = match args.write.as_str() {
         "coarse" => (true, false),
@@ -100,9 +106,15 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     if args.coarse_only && args.write == "detail" {
         bail!("--write detail needs the surface stage; drop --coarse-only");
     }
+    let body = nuno::assets::load_body(&args.body).with_context(|| format!("loading body {}", args.body))?;
+    let clip = Bvh::read(&args.clip)?.to_clip(Default::default())?;
+    let seconds = crate::seconds_arg(args.seconds, clip.motion_duration_s())?;
     let mut specs = garment_specs(&args.garments, &args.units)?;
-    if args.coarse_only {
-        specs.iter_mut().for_each(|s| s.surface = None);
+    for s in &mut specs {
+        s.forearms = forearms;
+        if args.coarse_only {
+            s.surface = None;
+        }
     }
     let params = SceneParams { follow, parallel_garments: args.parallel, ..Default::default() };
     let seconds = seconds + f64::from(params.blend_in_s);
