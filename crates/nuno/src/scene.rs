@@ -333,6 +333,20 @@ impl Garment {
     pub fn detail_surface(&self) -> Option<&GarmentSurface> {
         self.detail_surface.as_ref()
     }
+
+    /// Fits the exact oracles ([`Garment::oracles`]) to `body` at `epoch`.
+    fn fit_oracles(&mut self, epoch: u64, body: &[Vec3]) {
+        self.oracle.ensure(epoch, body);
+        if let Some(off) = self.off_forearms.as_mut() {
+            off.oracle.ensure(epoch, body);
+        }
+    }
+
+    /// The exact oracles of the collision region and of the region without the
+    /// forearms (the region's again where there is none).
+    fn oracles(&self) -> (&Oracle, &Oracle) {
+        (&self.oracle, self.off_forearms.as_ref().map_or(&self.oracle, |o| &o.oracle))
+    }
 }
 
 /// Body, motion and garments, stepped frame by frame.
@@ -488,15 +502,11 @@ impl Scene {
     pub fn penetration(&mut self, g: usize) -> Vec<f32> {
         let epoch = self.epoch;
         let Some(gr) = self.garments.get_mut(g) else { return Vec::new() };
-        gr.oracle.ensure(epoch, &self.body_cur);
-        let mut d = depths(&gr.oracle, &gr.cloth.state().x);
-        if let Some(OffForearms { oracle: o, .. }) = gr.off_forearms.as_mut() {
-            o.ensure(epoch, &self.body_cur);
-            for ((di, &x), _) in d.iter_mut().zip(&gr.cloth.state().x).zip(&gr.passes_forearms).filter(|(_, p)| **p) {
-                *di = depth(o, x);
-            }
-        }
-        d
+        gr.fit_oracles(epoch, &self.body_cur);
+        let (region, off) = gr.oracles();
+        let passes = &gr.passes_forearms;
+        let x = &gr.cloth.state().x;
+        x.iter().enumerate().map(|(i, &p)| depth(if passes.get(i) == Some(&true) { off } else { region }, p)).collect()
     }
 
     /// The same for each detail vertex of garment `g`'s surface this frame (empty
@@ -509,24 +519,16 @@ impl Scene {
     pub fn detail_penetration(&mut self, g: usize) -> Vec<f32> {
         let epoch = self.epoch;
         let Some(gr) = self.garments.get_mut(g) else { return Vec::new() };
+        gr.fit_oracles(epoch, &self.body_cur);
+        let (region, off) = gr.oracles();
         let Some(ds) = gr.detail_surface.as_ref() else { return Vec::new() };
-        gr.oracle.ensure(epoch, &self.body_cur);
-        let mut d = depths(&gr.oracle, ds.positions());
-        if let Some(OffForearms { oracle: o, .. }) = gr.off_forearms.as_mut() {
-            o.ensure(epoch, &self.body_cur);
-            let tess = ds.tessellation();
-            for (k, (di, &x)) in d.iter_mut().zip(ds.positions()).enumerate() {
-                let (t, _) = tess.owner(k);
-                let passes = tess
-                    .triangles()
-                    .get(t as usize)
-                    .is_some_and(|tri| tri.iter().all(|&c| gr.passes_forearms[c as usize]));
-                if passes {
-                    *di = depth(o, x);
-                }
-            }
-        }
-        d
+        let (tess, passes) = (ds.tessellation(), &gr.passes_forearms);
+        let patch_passes = |k: usize| {
+            let (t, _) = tess.owner(k);
+            !passes.is_empty()
+                && tess.triangles().get(t as usize).is_some_and(|tri| tri.iter().all(|&c| passes[c as usize]))
+        };
+        ds.positions().iter().enumerate().map(|(k, &p)| depth(if patch_passes(k) { off } else { region }, p)).collect()
     }
 
     /// Advances the scene by one frame of `dt_s` seconds.
@@ -630,6 +632,22 @@ struct OffForearms {
     surface: BodySurface,
     cache: NearestCache,
     oracle: Oracle,
+}
+
+/// A nearest-vertex cache of the cage's particles at `x0` on `surface`, walks seeded
+/// along the cage's edges.
+fn cache_at_rest(
+    surface: &BodySurface,
+    view: &BodyView<'_>,
+    x0: &[Vec3],
+    oracle: &mut Oracle,
+    cage_topology: &Topology,
+    params: &SceneParams,
+) -> Result<NearestCache, ProximityError> {
+    let mut cache = NearestCache::new(x0.len(), params.cache);
+    cache.set_point_neighbors(cage_topology.vertex_neighbors.clone())?;
+    cache.update(surface, view, x0, oracle, 0);
+    Ok(cache)
 }
 
 /// Per joint of `skeleton`: whether it is on an arm (the upper arms, `LeftArm` and
@@ -829,31 +847,22 @@ fn build_garment(
     let collision_joints = joints.iter().map(|&j| names[j].clone()).collect();
 
     // Anchors at rest (for following) and attachments.
-    let mut cache = NearestCache::new(n, params.cache);
-    cache.set_point_neighbors(cage_topology.vertex_neighbors.clone())?;
-    cache.update(&surface, view, &x0, &mut oracle, 0);
-    let mut rest_vertex = Vec::with_capacity(n);
-    let anchors: Vec<Anchor> = (0..n)
-        .map(|i| {
-            let c = cache.query(&surface, view, i, x0[i]);
-            rest_vertex.push(c.vertex);
-            Anchor::record(&surface, view, c.triangle, c.bary, x0[i])
-        })
-        .collect();
+    let cache = cache_at_rest(&surface, view, &x0, &mut oracle, &cage_topology, params)?;
+    let at_rest: Vec<nuno_proximity::Contact> = (0..n).map(|i| cache.query(&surface, view, i, x0[i])).collect();
+    let anchors: Vec<Anchor> =
+        at_rest.iter().zip(&x0).map(|(c, &x)| Anchor::record(&surface, view, c.triangle, c.bary, x)).collect();
     // Which particles pass the forearms (ForearmContact::Sleeves): those off the arms
     // at rest, where the region has forearms and cloth on them and off them.
     let (arm, forearm) = arm_joints(&body.skeleton);
     let mut forearm_vertex: Vec<bool> = (0..body.skin.rest.n_vertices()).map(|v| forearm[strongest(v)]).collect();
-    let mut passes_forearms: Vec<bool> = rest_vertex.iter().map(|&v| !arm[strongest(v as usize)]).collect();
+    let mut passes_forearms: Vec<bool> = at_rest.iter().map(|c| !arm[strongest(c.vertex as usize)]).collect();
     let region_has_forearms = surface.vertices().iter().any(|&v| forearm_vertex[v as usize]);
     let off_forearms =
         if spec.forearms == ForearmContact::Sleeves && region_has_forearms && passes_forearms.iter().any(|&p| p) {
             let rest_keep: Vec<bool> = keep.iter().zip(&forearm_vertex).map(|(&k, &f)| k && !f).collect();
             let surface = whole.region(&rest_keep, &body.skin.rest.positions)?;
             let mut oracle = Oracle::new(&surface, view.current)?;
-            let mut cache = NearestCache::new(n, params.cache);
-            cache.set_point_neighbors(cage_topology.vertex_neighbors.clone())?;
-            cache.update(&surface, view, &x0, &mut oracle, 0);
+            let cache = cache_at_rest(&surface, view, &x0, &mut oracle, &cage_topology, params)?;
             Some(OffForearms { surface, cache, oracle })
         } else {
             forearm_vertex = Vec::new();
@@ -1197,11 +1206,6 @@ impl StepHook for BodyHook<'_> {
         }
         self.collide_s += start.elapsed().as_secs_f64();
     }
-}
-
-/// How deep each point is inside the oracle's surface (m; 0 outside).
-fn depths(oracle: &Oracle, points: &[Vec3]) -> Vec<f32> {
-    points.iter().map(|&p| depth(oracle, p)).collect()
 }
 
 /// How deep `p` is inside the oracle's surface (m; 0 outside).
