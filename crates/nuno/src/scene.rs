@@ -334,6 +334,15 @@ impl Garment {
         self.detail_surface.as_ref()
     }
 
+    /// The closure pair ends ([`closure_overlaps`]' order) that lie on the other side
+    /// of their partner than at rest: none while every closure holds.
+    pub fn crossed_closure_ends(&self) -> Vec<usize> {
+        let rest = closure_overlaps(&self.cage_topology, &self.closures, &self.cage.mesh.positions);
+        let now = closure_overlaps(&self.cage_topology, &self.closures, self.positions());
+        let crossed = |(n, r): (&Option<f32>, &Option<f32>)| matches!((n, r), (Some(n), Some(r)) if n * r <= 0.0);
+        now.iter().zip(&rest).enumerate().filter(|&(_, e)| crossed(e)).map(|(k, _)| k).collect()
+    }
+
     /// Fits the exact oracles ([`Garment::oracles`]) to `body` at `epoch`.
     fn fit_oracles(&mut self, epoch: u64, body: &[Vec3]) {
         self.oracle.ensure(epoch, body);

@@ -109,8 +109,6 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
     let skirt = garment.contains("skirt");
     let bands = if skirt { girth_bands(&scene.garments()[0].cage.mesh.positions) } else { Vec::new() };
     o.closures = scene.garments()[0].closures.len();
-    let g0 = &scene.garments()[0];
-    let rest_sides = nuno::scene::closure_overlaps(&g0.cage_topology, &g0.closures, &g0.cage.mesh.positions);
     // Never consulted (the cache copies below are seeded), but `update` takes one.
     let mut unused_oracle =
         Oracle::new(&scene.garments()[0].collision_surface, scene.body_positions()).expect("oracle");
@@ -148,12 +146,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
             o.worst_closure_strain = o.worst_closure_strain.max(now / rest - 1.0);
             o.worst_closure_opening_mm = o.worst_closure_opening_mm.max(1e3 * (now - rest));
         }
-        let sides = nuno::scene::closure_overlaps(&g.cage_topology, &g.closures, &x);
-        o.closure_sides_flipped += sides
-            .iter()
-            .zip(&rest_sides)
-            .filter(|(now, rest)| matches!((now, rest), (Some(n), Some(r)) if n * r <= 0.0))
-            .count();
+        o.closure_sides_flipped += g.crossed_closure_ends().len();
         for (i, a) in g.attached() {
             let d = (a.place(&g.collision_surface, &view) - x[*i as usize]).norm() * 1e3;
             o.worst_attach_mm = o.worst_attach_mm.max(d);

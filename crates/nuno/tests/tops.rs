@@ -34,13 +34,8 @@ fn a_buttoned_front_keeps_its_overlap() {
         assert!(rest.iter().flatten().all(|&o| o > 0.0), "{name}: the fronts overlap at rest: {rest:?}");
         for f in 0..60 {
             scene.step(1.0 / 60.0).expect("steps");
-            let g = &scene.garments()[0];
-            let now = closure_overlaps(&g.cage_topology, &g.closures, g.positions());
-            for (k, (n, r)) in now.iter().zip(&rest).enumerate() {
-                if let (Some(n), Some(r)) = (n, r) {
-                    assert!(n * r > 0.0, "{name} frame {f}: closure end {k} crossed its partner ({r} → {n} m)");
-                }
-            }
+            let crossed = scene.garments()[0].crossed_closure_ends();
+            assert!(crossed.is_empty(), "{name} frame {f}: closure ends {crossed:?} crossed their partners");
         }
     }
 }
