@@ -719,7 +719,9 @@ pub fn closure_braces(topo: &Topology, pairs: &[[u32; 2]]) -> Vec<[u32; 2]> {
 /// to the mean of its interior cage neighbours, positive where two fronts overlap,
 /// negative where the partner lies beyond the end's edge. `None` for an end with no
 /// interior neighbour (a hem corner at the foot of a placket). A closure that holds
-/// keeps every sign it has at rest ([`closure_braces`]).
+/// keeps every sign it has at rest ([`closure_braces`]). The braces take any
+/// neighbour off the closed edge, a hem corner's too; a side needs the inward
+/// direction, which a corner's neighbours along the hem do not give.
 pub fn closure_overlaps(topo: &Topology, pairs: &[[u32; 2]], x: &[Vec3]) -> Vec<Option<f32>> {
     let on_boundary = topo.boundary_vertices();
     let mut out = Vec::with_capacity(2 * pairs.len());
