@@ -84,13 +84,39 @@ pub enum CageChoice {
 /// hem that the same loop runs down to.
 const ATTACH_BAND_M: f32 = 0.06;
 
+/// How far from the body (m) a loop may lie on average, and a collar's particle at
+/// most, at rest for [`Attachment::Auto`] to attach it: 2.5 cm, a loose neckline or
+/// waistband; a hem or a cuff hanging free of the body lies farther.
+const ATTACH_MAX_GAP_M: f32 = 0.025;
+
+/// How far a piece's cloth must stand above its highest loop (m) for
+/// [`Attachment::Auto`] to read it as a turned-down collar and attach it too: 5 mm.
+/// The shared blouse's collar folds 22 mm above its free edge (and the elegant suit's
+/// blouse's); no other shared garment has cloth above its highest loop.
+///
+/// Attached by its free edge alone, the collar carried the bodice through its fold:
+/// on the body standing still, the cloth below sagged 3–8 mm onto the collar's short
+/// cage edges (11–18 mm, a third of the blouse's spacing), compressing them by up to
+/// 25%, and the surface stage raised that into a crumpled rim: after 30 frames 101
+/// detail vertices of the blouse's top 6 cm stood 3 mm or more, 22 with the fold
+/// attached (5 more particles). In the walk (CMU 02_01, seven runs): the deepest
+/// particle 3.4 / 4.0 / 26.1 → 2.9 / 3.7 / 3.9 mm, the peak strain 39.6 / 41.8 /
+/// 89.7 → 39.4 / 44.2 / 47.7% (min / median / max). Attaching the collar down to as
+/// far below its edge as its fold stands above it (19 more particles) crumpled it less
+/// (17 vertices) but pulled an attached particle 5.05 mm off its anchor in the walk,
+/// past the acceptance bound.
+const COLLAR_MIN_RISE_M: f32 = 0.005;
+
 /// Which particles hang on the body (follow their body point exactly).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum Attachment {
     /// In each piece of the cage (connected component), the top band (6 cm) of its
     /// highest boundary loop, if the loop lies on the body at rest (mean distance under
     /// 2.5 cm): the waistband of a skirt or pants, a blouse's neck; a suit's top at
-    /// its neck and its trousers or skirt at their waist.
+    /// its neck and its trousers or skirt at their waist. Where the piece's cloth
+    /// stands above that loop (a turned-down collar: the loop runs along its free
+    /// edge, its fold lies higher), that cloth too, where it lies within 2.5 cm of the
+    /// body.
     #[default]
     Auto,
     /// None: the garment rests on the body by collision and friction alone.
@@ -919,17 +945,26 @@ fn build_garment(
                     *slot = Some(l);
                 }
             }
-            let x0 = &x0;
+            let (x0, anchors, piece) = (&x0, &anchors, &piece);
+            let on_body = |v: u32| anchors[v as usize].distance() < ATTACH_MAX_GAP_M;
             highest
                 .into_iter()
                 .flatten()
-                .filter(|l| mean(l, &|v| anchors[v as usize].distance()) < 0.025)
+                .filter(|l| mean(l, &|v| anchors[v as usize].distance()) < ATTACH_MAX_GAP_M)
                 .flat_map(|l| {
                     // Only its top band: an open front (a blouse's, a cardigan's) runs
                     // the neckline's loop down to the hem, and gluing that to the body
                     // held the front edges shut and pinned the hem to the hips.
                     let top = l.iter().map(|&v| x0[v as usize].y).fold(f32::NEG_INFINITY, f32::max);
-                    l.iter().copied().filter(move |&v| x0[v as usize].y >= top - ATTACH_BAND_M)
+                    let band = l.iter().copied().filter(move |&v| x0[v as usize].y >= top - ATTACH_BAND_M);
+                    // And the cloth of its piece that stands above the loop: a
+                    // turned-down collar, whose free edge the loop runs along and whose
+                    // fold lies above it (see `COLLAR_MIN_RISE_M`).
+                    let p = l.first().map(|&v| piece[v as usize]);
+                    let above = move |v: u32| Some(piece[v as usize]) == p && x0[v as usize].y > top;
+                    let rise = (0..n as u32).filter(|&v| above(v)).map(|v| x0[v as usize].y - top).fold(0.0, f32::max);
+                    let fold = (0..n as u32).filter(move |&v| rise >= COLLAR_MIN_RISE_M && above(v) && on_body(v));
+                    band.chain(fold)
                 })
                 .collect()
         }

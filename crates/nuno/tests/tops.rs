@@ -1,12 +1,13 @@
-//! Tops on the default body: a buttoned front stays closed, and the forearms swinging
-//! beside the hips do not hook the hem (the shared MakeHuman blouse, CMU 02_01).
+//! Tops on the default body: a buttoned front stays closed, a turned-down collar hangs
+//! by its fold, and the forearms swinging beside the hips do not hook the hem (the
+//! shared MakeHuman blouse, CMU 02_01).
 
 mod common;
 
 use common::coarse_garment as garment;
 use nuno::body::bvh::Bvh;
 use nuno::scene::closure_overlaps;
-use nuno::{ForearmContact, MotionSource, Scene, SceneParams};
+use nuno::{Attachment, ForearmContact, MotionSource, Scene, SceneParams, SurfaceParams};
 use nuno_testkit::shared_data;
 
 fn walk() -> MotionSource {
@@ -78,4 +79,56 @@ fn the_forearms_do_not_hook_a_tops_hem() {
     );
     assert!(sleeves < 0.04, "the hem rose {sleeves} m");
     assert!(all > 0.08, "the hook this guards against: the hem rose only {all} m with every particle pushed");
+}
+
+/// Detail vertices of the top 6 cm of garment 0 standing 3 mm or more off their PN
+/// base, after 30 frames on the body standing still.
+fn crumpled_rim(scene: &mut Scene) -> usize {
+    for _ in 0..30 {
+        scene.step(1.0 / 60.0).expect("steps");
+    }
+    let s = scene.garments()[0].detail_surface().expect("a detail surface");
+    let top = s.positions().iter().map(|p| p.y).fold(f32::NEG_INFINITY, f32::max);
+    s.positions().iter().zip(s.heights()).filter(|(p, h)| p.y > top - 0.06 && **h >= 0.003).count()
+}
+
+/// The blouse's collar is turned down: the neck's boundary loop runs along its free
+/// edge, and its fold stands 22 mm higher. Attached by the edge alone, the collar
+/// carried the bodice through the fold, the cloth below sagged onto the collar's short
+/// cage edges and the surface stage raised a crumpled rim around the neck (101 detail
+/// vertices 3–7 mm high). `Attachment::Auto` attaches the fold too (22 such vertices).
+#[test]
+fn a_turned_down_collar_hangs_by_its_fold() {
+    let name = "blouse_longsleeve_on_female.obj";
+    let blouse = |attachment| {
+        let mut spec = garment(name);
+        spec.surface = Some(SurfaceParams::default());
+        spec.attachment = attachment;
+        spec
+    };
+    let body = nuno::assets::default_body().expect("embedded body");
+    let mut scene =
+        Scene::new(body.clone(), MotionSource::Rest, vec![blouse(Attachment::Auto)], SceneParams::default())
+            .expect("builds");
+    let g = &scene.garments()[0];
+    let x0 = &g.cage.mesh.positions;
+    let on_boundary = g.cage_topology.boundary_vertices();
+    let (edge, fold): (Vec<u32>, Vec<u32>) = g.attached().iter().map(|a| a.0).partition(|&v| on_boundary[v as usize]);
+    let highest = (0..x0.len()).max_by(|&a, &b| x0[a].y.total_cmp(&x0[b].y)).expect("particles") as u32;
+    assert!(fold.contains(&highest), "the collar's fold (particle {highest}) is attached: {fold:?}");
+    let edge_top = edge.iter().map(|&v| x0[v as usize].y).fold(f32::NEG_INFINITY, f32::max);
+    assert!(fold.iter().all(|&v| x0[v as usize].y > edge_top), "only cloth above the edge: {fold:?}");
+    let edge_vertices = edge.iter().map(|&v| g.cage.original_vertex[v as usize]).collect();
+    let with_fold = crumpled_rim(&mut scene);
+
+    let mut by_edge =
+        Scene::new(body, MotionSource::Rest, vec![blouse(Attachment::Vertices(edge_vertices))], SceneParams::default())
+            .expect("builds");
+    assert_eq!(by_edge.garments()[0].attached().len(), edge.len());
+    let by_edge_only = crumpled_rim(&mut by_edge);
+    eprintln!(
+        "detail vertices of the top 6 cm 3 mm or more high: {with_fold} (fold attached), {by_edge_only} (edge only)"
+    );
+    assert!(with_fold < 45, "{with_fold} vertices of the collar's rim crumpled");
+    assert!(by_edge_only > 80, "the crumple this guards against: only {by_edge_only} vertices with the edge attached");
 }
