@@ -7,7 +7,7 @@ use nuno::body::bvh::Bvh;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
 use nuno::mesh::{LengthUnit, PolyMesh};
 use nuno::proximity::FollowPolicy;
-use nuno::{ForearmContact, GarmentSpec, MotionSource, Scene, SceneParams, StageTable};
+use nuno::{ForearmContact, GarmentSpec, MotionSource, RestFit, Scene, SceneParams, StageTable};
 
 #[derive(clap::Args)]
 pub(crate) struct SimulateArgs {
@@ -40,6 +40,11 @@ pub(crate) struct SimulateArgs {
     /// passes them instead of being hooked) or all.
     #[arg(long, default_value = "sleeves")]
     forearms: String,
+    /// The garments' rest shape: as-modelled, or out-of-body (particles modelled inside
+    /// the body are first placed the collision margin outside it; a T-shirt modelled
+    /// into the armpits no longer tears there).
+    #[arg(long, default_value = "as-modelled")]
+    fit: String,
     /// Which garment meshes to write per frame: coarse (the simulated cage), detail
     /// (the PN surface with wrinkles and shading normals) or both.
     #[arg(long, default_value = "both")]
@@ -97,6 +102,11 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         "all" => ForearmContact::AllCloth,
         f => bail!("--forearms {f:?}: use sleeves or all"),
     };
+    let rest_fit = match args.fit.as_str() {
+        "as-modelled" => RestFit::AsModelled,
+        "out-of-body" => RestFit::OutOfBody,
+        f => bail!("--fit {f:?}: use as-modelled or out-of-body"),
+    };
     let (write_coarse, write_detail) = match args.write.as_str() {
         "coarse" => (true, false),
         "detail" => (false, true),
@@ -112,6 +122,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let mut specs = garment_specs(&args.garments, &args.units)?;
     for s in &mut specs {
         s.forearms = forearms;
+        s.rest_fit = rest_fit;
         if args.coarse_only {
             s.surface = None;
         }
@@ -126,6 +137,10 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
                 "; {n} piece(s) too small for a cage vertex ride on the rest ({} garment vertices)",
                 g.cage.dropped_vertices
             ),
+        };
+        let left_out = match g.fitted_at_rest {
+            0 => left_out,
+            n => format!("{left_out}; {n} particles fitted out of the body at rest"),
         };
         eprintln!(
             "{}: {} garment vertices → {} particles ({} attached) → {} detail vertices; collides with {} joints{left_out}",

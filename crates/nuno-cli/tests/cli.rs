@@ -53,10 +53,14 @@ fn errors_name_the_problem() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success() && err.contains(says), "{args:?}: {err}");
     }
-    let o =
-        nuno().args(["simulate", "--garment", "/unused.obj", "--clip", "/unused.bvh", "--forearms", "legs"]).output();
-    let err = String::from_utf8_lossy(&o.expect("runs").stderr).into_owned();
-    assert!(err.contains("--forearms \"legs\": use sleeves or all"), "{err}");
+    for (flag, value, says) in [
+        ("--forearms", "legs", "--forearms \"legs\": use sleeves or all"),
+        ("--fit", "snug", "--fit \"snug\": use as-modelled or out-of-body"),
+    ] {
+        let o = nuno().args(["simulate", "--garment", "/unused.obj", "--clip", "/unused.bvh", flag, value]).output();
+        let err = String::from_utf8_lossy(&o.expect("runs").stderr).into_owned();
+        assert!(err.contains(says), "{err}");
+    }
     // A `--seconds` of NaN used to run no frames and succeed, and `play` took a negative
     // one for zero.
     let clip = nuno_testkit::shared_data("mocap/cmu-mb/09_11.bvh");

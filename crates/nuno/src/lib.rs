@@ -88,7 +88,7 @@ pub mod surface;
 
 pub use scene::{
     Attachment, CageChoice, Closures, CollisionRegion, ForearmContact, Garment, GarmentSpec, MAX_REST_GAP_M,
-    MotionSource, Scene, SceneError, SceneParams,
+    MotionSource, RestFit, Scene, SceneError, SceneParams,
 };
 pub use stats::{FrameStats, Stage, StageTable, timed};
 pub use surface::{BodyContext, GarmentSurface, SurfaceParams, SurfaceReport};

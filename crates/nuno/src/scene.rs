@@ -107,6 +107,41 @@ const ATTACH_MAX_GAP_M: f32 = 0.025;
 /// past the acceptance bound.
 const COLLAR_MIN_RISE_M: f32 = 0.005;
 
+/// The rest shape a garment's cloth starts from and keeps its lengths from.
+///
+/// Garments are often modelled a few millimetres inside the body (the shared MakeHuman
+/// T-shirt has 65 of its 271 cage particles inside, down to 6.6 mm, at the armpits and
+/// shoulders; the pants 46, 4.4 mm). The collision pushes them out on the first frame,
+/// and the springs there start stretched: the T-shirt's armpits tore (a spring past
+/// 50%) on 56–62 frames of CMU 02_01 in each of three runs, none with
+/// [`RestFit::OutOfBody`]; the casual suits 35–69 → 0–1 (docs/pipeline.md, Rest fit).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RestFit {
+    /// As modelled (the default): the acceptance runs' garments were measured so, and
+    /// fitting moves their tails both ways (docs/pipeline.md, Rest fit).
+    #[default]
+    AsModelled,
+    /// Each particle inside the body parts the garment collides with at rest is first
+    /// placed the collision margin outside, along the way out of its closest body
+    /// point; rest lengths, anchors and the surface's rest come from that shape.
+    OutOfBody,
+}
+
+/// Places each point of `x` that `oracle` finds inside the body the `margin` outside
+/// it, straight out from its closest body point; returns how many moved.
+fn fit_out_of_body(x: &mut [Vec3], oracle: &Oracle, margin: f32) -> usize {
+    let mut moved = 0;
+    for p in x.iter_mut() {
+        let a = oracle.query(*p);
+        // A point exactly on the surface is not inside; deeper ones have a direction.
+        if a.inside && a.distance > 1e-6 {
+            *p = a.closest + (a.closest - *p) * (margin / a.distance);
+            moved += 1;
+        }
+    }
+    moved
+}
+
 /// Which particles hang on the body (follow their body point exactly).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum Attachment {
@@ -205,6 +240,8 @@ pub struct GarmentSpec {
     pub collision: CollisionRegion,
     /// Which of its particles the forearms of that region push.
     pub forearms: ForearmContact,
+    /// Its rest shape as modelled, or fitted out of the body first.
+    pub rest_fit: RestFit,
     /// Which openings are closed.
     pub closures: Closures,
     /// The visible surface (PN triangles, detail collision, wrinkles; method.md section
@@ -224,6 +261,7 @@ impl GarmentSpec {
             attachment: Attachment::Auto,
             collision: CollisionRegion::Auto,
             forearms: ForearmContact::Sleeves,
+            rest_fit: RestFit::AsModelled,
             closures: Closures::Auto,
             surface: Some(SurfaceParams::default()),
         }
@@ -308,6 +346,9 @@ pub struct Garment {
     /// The braces that keep each closure's edges on their rest sides
     /// ([`closure_braces`]), tied like the closures.
     pub closure_braces: Vec<[u32; 2]>,
+    /// How many cage particles [`RestFit::OutOfBody`] moved out of the body at rest
+    /// (0 as modelled).
+    pub fitted_at_rest: usize,
     /// Per body vertex, whether it is on a forearm that only some particles collide
     /// with ([`ForearmContact::Sleeves`]); empty where every particle collides with
     /// the whole region.
@@ -828,17 +869,8 @@ fn build_garment(
                 .map_err(mesh_err)?
         }
     };
+    let mut cage = cage;
     let cage_topology = Topology::new(&cage.mesh).map_err(mesh_err)?;
-    let mut model = ClothModel::from_mesh(&cage.mesh, &cage_topology, &spec.material).map_err(coarse_err)?;
-    let x0 = cage.mesh.positions.clone();
-    let n = x0.len();
-    let closures = match spec.closures {
-        Closures::Auto => long_closures(&cage_topology, &x0),
-        Closures::None => Vec::new(),
-    };
-    model.tie(&x0, &closures).map_err(coarse_err)?;
-    let braces = closure_braces(&cage_topology, &closures);
-    model.tie(&x0, &braces).map_err(coarse_err)?;
 
     // The body parts this garment collides with.
     let strongest = |v: usize| {
@@ -882,6 +914,23 @@ fn build_garment(
     let surface = whole.region(&keep, &body.skin.rest.positions)?;
     let mut oracle = Oracle::new(&surface, view.current)?;
     let collision_joints = joints.iter().map(|&j| names[j].clone()).collect();
+
+    // The cage's rest shape, fitted out of the body if asked: the rest lengths, the
+    // anchors and the surface's rest are all read from it below.
+    let fitted_at_rest = match spec.rest_fit {
+        RestFit::AsModelled => 0,
+        RestFit::OutOfBody => fit_out_of_body(&mut cage.mesh.positions, &oracle, params.collision_margin_m),
+    };
+    let mut model = ClothModel::from_mesh(&cage.mesh, &cage_topology, &spec.material).map_err(coarse_err)?;
+    let x0 = cage.mesh.positions.clone();
+    let n = x0.len();
+    let closures = match spec.closures {
+        Closures::Auto => long_closures(&cage_topology, &x0),
+        Closures::None => Vec::new(),
+    };
+    model.tie(&x0, &closures).map_err(coarse_err)?;
+    let braces = closure_braces(&cage_topology, &closures);
+    model.tie(&x0, &braces).map_err(coarse_err)?;
 
     // Anchors at rest (for following) and attachments.
     let cache = cache_at_rest(&surface, view, &x0, &mut oracle, &cage_topology, params)?;
@@ -1001,6 +1050,7 @@ fn build_garment(
         collision_surface: surface,
         closures,
         closure_braces: braces,
+        fitted_at_rest,
         forearm_vertex,
         passes_forearms,
         off_forearms,

@@ -1,13 +1,14 @@
 //! Tops on the default body: a buttoned front stays closed, a turned-down collar hangs
-//! by its fold, and the forearms swinging beside the hips do not hook the hem (the
-//! shared MakeHuman blouse, CMU 02_01).
+//! by its fold, the forearms swinging beside the hips do not hook the hem (the shared
+//! MakeHuman blouse, CMU 02_01), and a T-shirt modelled into the armpits, fitted out
+//! of the body at rest, does not tear there.
 
 mod common;
 
 use common::coarse_garment as garment;
 use nuno::body::bvh::Bvh;
 use nuno::scene::closure_overlaps;
-use nuno::{Attachment, ForearmContact, MotionSource, Scene, SceneParams, SurfaceParams};
+use nuno::{Attachment, ForearmContact, MotionSource, RestFit, Scene, SceneParams, SurfaceParams};
 use nuno_testkit::shared_data;
 
 fn walk() -> MotionSource {
@@ -131,4 +132,30 @@ fn a_turned_down_collar_hangs_by_its_fold() {
     );
     assert!(with_fold < 45, "{with_fold} vertices of the collar's rim crumpled");
     assert!(by_edge_only > 80, "the crumple this guards against: only {by_edge_only} vertices with the edge attached");
+}
+
+/// Frames of the whole walk (blend-in and clip) that end with a spring of the T-shirt
+/// past 50% strain, and how many particles the fit moved.
+fn tshirt_tears(fit: RestFit) -> (usize, usize) {
+    let body = nuno::assets::default_body().expect("embedded body");
+    let mut spec = garment("tshirt_on_female.obj");
+    spec.rest_fit = fit;
+    let mut scene = Scene::new(body, walk(), vec![spec], SceneParams::default()).expect("builds");
+    let torn = (0..231).filter(|_| scene.step(1.0 / 60.0).expect("steps").overstretched > 0).count();
+    (torn, scene.garments()[0].fitted_at_rest)
+}
+
+/// The shared T-shirt is modelled into the body at its armpits and shoulders (65 of
+/// its 271 cage particles inside, down to 6.6 mm). As modelled, the collision pushes
+/// them out and the springs there start stretched: the armpits tear on 57 frames of
+/// the walk. Fitted out of the body first, none.
+#[test]
+fn a_tshirt_fitted_out_of_the_body_does_not_tear_at_the_armpits() {
+    let (as_modelled, moved) = tshirt_tears(RestFit::AsModelled);
+    assert_eq!(moved, 0);
+    let (fitted, moved) = tshirt_tears(RestFit::OutOfBody);
+    eprintln!("the T-shirt tore on {as_modelled} frames as modelled, {fitted} fitted ({moved} particles moved)");
+    assert!(moved >= 40, "{moved} particles fitted");
+    assert!(fitted <= 2, "fitted, it tore on {fitted} frames");
+    assert!(as_modelled >= 20, "the tears this guards against: only {as_modelled} frames as modelled");
 }
