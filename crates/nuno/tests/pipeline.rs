@@ -13,9 +13,9 @@
 //! 24 passes and the cache's memory of its last triangle: 10.2% before); the long skirt
 //! in the walk the depth bound; the blouse (2.9–3.9 mm, median 3.7, since its collar
 //! hangs by its fold: 3.4–26.1 mm before, 3.6–4.2 mm with its front open) misses it
-//! where skinning folds the armpits, a
-//! pencil skirt cannot quite follow a run's strides in every run of the
-//! spread (0.0–8.2 mm, median 1.2), and the dance tears the long skirt. Strain peaks
+//! where skinning folds the armpits and where a cuff is pinched against the hip, a
+//! pencil skirt cannot quite follow a run's strides in every run of the spread
+//! (0.0–8.2 mm, median 1.2), and the dance tears the long skirt. Strain peaks
 //! at 39–66% in the walk for the long skirt and the blouse (48% at most for the
 //! blouse; 90% in one run of seven at its cuff before its collar hung by its fold),
 //! 8.8–10.2% in the run (since
