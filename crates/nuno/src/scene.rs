@@ -123,7 +123,10 @@ pub enum RestFit {
     AsModelled,
     /// Each particle inside the body parts the garment collides with at rest is first
     /// placed the collision margin outside, along the way out of its closest body
-    /// point; rest lengths, anchors and the surface's rest come from that shape.
+    /// point; rest lengths, anchors and the surface's rest come from that shape. The
+    /// whole collision region counts, forearms included, even for particles that
+    /// pass them ([`ForearmContact::Sleeves`]): which particles pass is read from the
+    /// fitted shape.
     OutOfBody,
 }
 
