@@ -138,9 +138,17 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
                 g.cage.dropped_vertices
             ),
         };
-        let left_out = match g.fitted_at_rest {
-            0 => left_out,
-            n => format!("{left_out}; {n} particles fitted out of the body at rest"),
+        let (inside, deepest_m) = g.inside_as_modelled;
+        let left_out = match (inside, g.fitted_at_rest) {
+            (0, _) => left_out,
+            (_, 0) => format!(
+                "{left_out}; {inside} particles lie inside the body at rest, down to {:.1} mm (--fit out-of-body fits them out)",
+                deepest_m * 1e3
+            ),
+            (_, n) => format!(
+                "{left_out}; {n} particles fitted out of the body at rest (the deepest was {:.1} mm in)",
+                deepest_m * 1e3
+            ),
         };
         eprintln!(
             "{}: {} garment vertices → {} particles ({} attached) → {} detail vertices; collides with {} joints{left_out}",

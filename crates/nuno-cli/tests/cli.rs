@@ -160,4 +160,11 @@ fn simulate_steps_several_garments_in_parallel() {
     let stdout = String::from_utf8_lossy(&o.stdout);
     // The stage times are summed over the threads; the wall line is the frame's.
     assert!(stdout.contains("wall") && stdout.contains("60 frames"), "{stdout}");
+    // The blouse is modelled partly inside the body; the run says so and what to do.
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let blouse = stderr.lines().find(|l| l.starts_with("blouse_longsleeve_on_female")).expect("a line per garment");
+    assert!(
+        blouse.contains("particles lie inside the body at rest") && blouse.contains("--fit out-of-body"),
+        "{blouse}"
+    );
 }

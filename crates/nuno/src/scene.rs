@@ -110,7 +110,7 @@ const COLLAR_MIN_RISE_M: f32 = 0.005;
 /// The rest shape a garment's cloth starts from and keeps its lengths from.
 ///
 /// Garments are often modelled a few millimetres inside the body (the shared MakeHuman
-/// T-shirt has 65 of its 271 cage particles inside, down to 6.6 mm, at the armpits and
+/// T-shirt has 65 of its 271 cage particles inside, down to 6.8 mm, at the armpits and
 /// shoulders; the pants 46, 4.4 mm). The collision pushes them out on the first frame,
 /// and the springs there start stretched: the T-shirt's armpits tore (a spring past
 /// 50%) on 56–62 frames of CMU 02_01 in each of three runs, none with
@@ -128,6 +128,11 @@ pub enum RestFit {
     /// pass them ([`ForearmContact::Sleeves`]): which particles pass is read from the
     /// fitted shape.
     OutOfBody,
+}
+
+/// How many points of `x` `oracle` finds inside the body, and the deepest (m).
+fn inside_of(x: &[Vec3], oracle: &Oracle) -> (usize, f32) {
+    x.iter().map(|&p| depth(oracle, p)).filter(|&d| d > 0.0).fold((0, 0.0), |(n, m), d| (n + 1, m.max(d)))
 }
 
 /// Places each point of `x` that `oracle` finds inside the body the `margin` outside
@@ -349,6 +354,9 @@ pub struct Garment {
     /// The braces that keep each closure's edges on their rest sides
     /// ([`closure_braces`]), tied like the closures.
     pub closure_braces: Vec<[u32; 2]>,
+    /// How many cage particles the garment as modelled has inside the body parts it
+    /// collides with, and the deepest (m): what [`RestFit::OutOfBody`] fits out.
+    pub inside_as_modelled: (usize, f32),
     /// How many cage particles [`RestFit::OutOfBody`] moved out of the body at rest
     /// (0 as modelled).
     pub fitted_at_rest: usize,
@@ -920,6 +928,7 @@ fn build_garment(
 
     // The cage's rest shape, fitted out of the body if asked: the rest lengths, the
     // anchors and the surface's rest are all read from it below.
+    let inside_as_modelled = inside_of(&cage.mesh.positions, &oracle);
     let fitted_at_rest = match spec.rest_fit {
         RestFit::AsModelled => 0,
         RestFit::OutOfBody => fit_out_of_body(&mut cage.mesh.positions, &oracle, params.collision_margin_m),
@@ -1053,6 +1062,7 @@ fn build_garment(
         collision_surface: surface,
         closures,
         closure_braces: braces,
+        inside_as_modelled,
         fitted_at_rest,
         forearm_vertex,
         passes_forearms,

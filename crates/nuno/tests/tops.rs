@@ -146,7 +146,7 @@ fn tshirt_tears(fit: RestFit) -> (usize, usize) {
 }
 
 /// The shared T-shirt is modelled into the body at its armpits and shoulders (65 of
-/// its 271 cage particles inside, down to 6.6 mm). As modelled, the collision pushes
+/// its 271 cage particles inside, down to 6.8 mm). As modelled, the collision pushes
 /// them out and the springs there start stretched: the armpits tear on 57 frames of
 /// the walk. Fitted out of the body first, none.
 #[test]
