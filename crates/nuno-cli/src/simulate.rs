@@ -139,7 +139,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             ),
         };
         let (inside, deepest_m) = g.inside_as_modelled;
-        let left_out = match (inside, g.fitted_at_rest) {
+        let left_out = match (inside, g.fitted_at_rest()) {
             (0, _) => left_out,
             (_, 0) => format!(
                 "{left_out}; {inside} particles lie inside the body at rest, down to {:.1} mm (--fit out-of-body fits them out)",

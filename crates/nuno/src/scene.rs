@@ -130,24 +130,23 @@ pub enum RestFit {
     OutOfBody,
 }
 
-/// How many points of `x` `oracle` finds inside the body, and the deepest (m).
-fn inside_of(x: &[Vec3], oracle: &Oracle) -> (usize, f32) {
-    x.iter().map(|&p| depth(oracle, p)).filter(|&d| d > 0.0).fold((0, 0.0), |(n, m), d| (n + 1, m.max(d)))
-}
-
-/// Places each point of `x` that `oracle` finds inside the body the `margin` outside
-/// it, straight out from its closest body point; returns how many moved.
-fn fit_out_of_body(x: &mut [Vec3], oracle: &Oracle, margin: f32) -> usize {
-    let mut moved = 0;
+/// How many points of `x` `oracle` finds inside the body, and the deepest (m); with
+/// `fit_margin`, each of them is placed that far outside, straight out from its closest
+/// body point.
+fn inside_at_rest(x: &mut [Vec3], oracle: &Oracle, fit_margin: Option<f32>) -> (usize, f32) {
+    let (mut inside, mut deepest) = (0, 0.0f32);
     for p in x.iter_mut() {
         let a = oracle.query(*p);
         // A point exactly on the surface is not inside; deeper ones have a direction.
         if a.inside && a.distance > 1e-6 {
-            *p = a.closest + (a.closest - *p) * (margin / a.distance);
-            moved += 1;
+            inside += 1;
+            deepest = deepest.max(a.distance);
+            if let Some(margin) = fit_margin {
+                *p = a.closest + (a.closest - *p) * (margin / a.distance);
+            }
         }
     }
-    moved
+    (inside, deepest)
 }
 
 /// Which particles hang on the body (follow their body point exactly).
@@ -357,9 +356,8 @@ pub struct Garment {
     /// How many cage particles the garment as modelled has inside the body parts it
     /// collides with, and the deepest (m): what [`RestFit::OutOfBody`] fits out.
     pub inside_as_modelled: (usize, f32),
-    /// How many cage particles [`RestFit::OutOfBody`] moved out of the body at rest
-    /// (0 as modelled).
-    pub fitted_at_rest: usize,
+    /// Its rest shape: as modelled, or fitted out of the body.
+    pub rest_fit: RestFit,
     /// Per body vertex, whether it is on a forearm that only some particles collide
     /// with ([`ForearmContact::Sleeves`]); empty where every particle collides with
     /// the whole region.
@@ -399,6 +397,15 @@ impl Garment {
     /// skin does not stretch the loop past the strain limit; see `crate::attach`).
     pub fn attached(&self) -> &[(u32, Anchor)] {
         &self.attachments.anchored
+    }
+
+    /// How many cage particles [`RestFit::OutOfBody`] moved out of the body at rest
+    /// (0 as modelled).
+    pub fn fitted_at_rest(&self) -> usize {
+        match self.rest_fit {
+            RestFit::AsModelled => 0,
+            RestFit::OutOfBody => self.inside_as_modelled.0,
+        }
     }
 
     /// The nearest-vertex cache.
@@ -928,11 +935,8 @@ fn build_garment(
 
     // The cage's rest shape, fitted out of the body if asked: the rest lengths, the
     // anchors and the surface's rest are all read from it below.
-    let inside_as_modelled = inside_of(&cage.mesh.positions, &oracle);
-    let fitted_at_rest = match spec.rest_fit {
-        RestFit::AsModelled => 0,
-        RestFit::OutOfBody => fit_out_of_body(&mut cage.mesh.positions, &oracle, params.collision_margin_m),
-    };
+    let fit_margin = (spec.rest_fit == RestFit::OutOfBody).then_some(params.collision_margin_m);
+    let inside_as_modelled = inside_at_rest(&mut cage.mesh.positions, &oracle, fit_margin);
     let mut model = ClothModel::from_mesh(&cage.mesh, &cage_topology, &spec.material).map_err(coarse_err)?;
     let x0 = cage.mesh.positions.clone();
     let n = x0.len();
@@ -1063,7 +1067,7 @@ fn build_garment(
         closures,
         closure_braces: braces,
         inside_as_modelled,
-        fitted_at_rest,
+        rest_fit: spec.rest_fit,
         forearm_vertex,
         passes_forearms,
         off_forearms,

@@ -142,7 +142,7 @@ fn tshirt_tears(fit: RestFit) -> (usize, usize) {
     spec.rest_fit = fit;
     let mut scene = Scene::new(body, walk(), vec![spec], SceneParams::default()).expect("builds");
     let torn = (0..231).filter(|_| scene.step(1.0 / 60.0).expect("steps").overstretched > 0).count();
-    (torn, scene.garments()[0].fitted_at_rest)
+    (torn, scene.garments()[0].fitted_at_rest())
 }
 
 /// The shared T-shirt is modelled into the body at its armpits and shoulders (65 of
