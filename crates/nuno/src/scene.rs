@@ -1161,6 +1161,7 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
         collide_s: 0.0,
         contacts: 0,
         repushes: 0,
+        pinches: 0,
         body_step: 0.0,
         forearm_vertex: &g.forearm_vertex,
         passes_forearms: &g.passes_forearms,
@@ -1175,6 +1176,7 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
     stats.add(Stage::Follow, hook.follow_s);
     stats.collisions += hook.contacts;
     stats.repushes += hook.repushes;
+    stats.pinches += hook.pinches;
     stats.substeps += report.substeps;
     stats.recoveries += report.recoveries;
     stats.max_strain = stats.max_strain.max(report.max_strain);
@@ -1254,6 +1256,8 @@ struct BodyHook<'a> {
     collide_s: f64,
     contacts: u32,
     repushes: u32,
+    /// Particles placed between two facing surfaces ([`BodyHook::pinch`]).
+    pinches: u32,
     body_step: f32,
     /// [`Garment::forearm_vertex`], [`Garment::passes_forearms`] and the surface and
     /// cache of [`Garment::off_forearms`].
@@ -1329,12 +1333,12 @@ fn depth(oracle: &Oracle, p: Vec3) -> f32 {
 
 /// Most pushes out of the body per particle and collision pass. A push along the
 /// closest triangle's normal can end inside a neighbouring triangle of a crease (the
-/// armpit) or inside a second body part; a particle that was inside is then tracked
-/// again and pushed from there (one that was only within the margin is not: checking
-/// every push cost 60% more collision time in `table1`). Seven runs of the blouse on
-/// CMU 02_01 (`nuno-eval spread`), frames with a particle deeper than 2 mm, median: 36
-/// with one push, 25 with two, 14 with three, 17 with five (a hem pinched between hand
-/// and hip swaps sides each time); peak strain median 52.6 / 57.0 / 40.0 / 54.7%.
+/// armpit) or inside a second body part; the particle is then tracked again and pushed
+/// from there, or, where the two surfaces face each other, put between them
+/// ([`pinch_height`]). Seven runs of the blouse on CMU 02_01 (`nuno-eval spread`,
+/// before the pinch), frames with a particle deeper than 2 mm, median: 36 with one
+/// push, 25 with two, 14 with three, 17 with five (a hem pinched between hand and hip
+/// swaps sides each time); peak strain median 52.6 / 57.0 / 40.0 / 54.7%.
 const MAX_PUSHES: u32 = 3;
 
 impl BodyHook<'_> {
@@ -1379,16 +1383,118 @@ impl BodyHook<'_> {
             let target = c.closest + self.margin * c.normal;
             let (x, v) = (&mut state.x[i], &mut state.v[i]);
             let contact = nuno_coarse::obstacle::resolve_contact(i as u32, x, v, target, c.normal, surface_velocity);
-            if pushes == MAX_PUSHES || (pushes == 1 && c.signed_distance >= 0.0) {
+            let short = pushes == 1 && c.signed_distance >= 0.0 && self.margin - c.signed_distance <= SHORT_PUSH_M;
+            if pushes == MAX_PUSHES || short {
                 return Some(contact);
             }
+            let pushed_from = (c, surface_velocity);
             c = self.track(i, state.x[i]);
             if c.signed_distance >= 0.0 {
                 return Some(contact);
             }
             surface_velocity = self.view.velocity(c.vertex, self.dt_frame);
+            if let Some(contact) = self.pinch(i, pushed_from, (&c, surface_velocity), state) {
+                return Some(contact);
+            }
             pushes += 1;
             self.repushes += 1;
         }
+    }
+
+    /// Particle `i`, pushed out of surface `a` by the margin, landed inside `b`: where
+    /// the two face each other ([`pinch_height`]), puts it between them, with its
+    /// velocity into either removed, and returns its contact; `None` where they do
+    /// not, or where the body at that place is deeper than the two planes predict
+    /// (then the pushes go on).
+    fn pinch(
+        &mut self,
+        i: usize,
+        a: (nuno_proximity::Contact, Vec3),
+        b: (&nuno_proximity::Contact, Vec3),
+        state: &mut State,
+    ) -> Option<Contact> {
+        let ((a, va), (b, vb)) = (a, b);
+        let t = pinch_height([a.closest, a.normal], [b.closest, b.normal], self.margin)?;
+        let target = a.closest + t * a.normal;
+        // The planes are a guess (a forearm is a few centimetres round).
+        if self.track(i, target).signed_distance < t.min(0.0) - PINCH_SLACK_M {
+            return None;
+        }
+        self.bound[i] = t;
+        let contact =
+            nuno_coarse::obstacle::resolve_contact(i as u32, &mut state.x[i], &mut state.v[i], target, a.normal, va);
+        let v = &mut state.v[i];
+        let into_b = (*v - vb).dot(&b.normal);
+        if into_b < 0.0 {
+            *v -= into_b * b.normal;
+        }
+        self.pinches += 1;
+        Some(contact)
+    }
+}
+
+/// Where a particle pinched between two facing body surfaces goes: the height above
+/// surface `a` (its closest point and outward normal, m) along `a`'s normal at which
+/// it is as far from `a` as from `b`, each taken as the plane through its closest
+/// point. Half the gap between them where they are apart, minus half the overlap
+/// where the body's parts interpenetrate (a hand sunk into the hip).
+///
+/// `None` unless the normals face each other (dot below [`PINCH_FACING`]) and the gap
+/// is narrower than two margins: only then does no push by a margin clear both.
+fn pinch_height(a: [Vec3; 2], b: [Vec3; 2], margin: f32) -> Option<f32> {
+    let ([pa, na], [pb, nb]) = (a, b);
+    let facing = na.dot(&nb);
+    if !(facing < PINCH_FACING) {
+        return None;
+    }
+    // Along a's normal, b's signed distance falls by −facing per metre while a's grows
+    // by one: equal at t.
+    let t = (pa - pb).dot(&nb) / (1.0 - facing);
+    (t.is_finite() && t < margin).then_some(t)
+}
+
+/// A particle outside the body but within the margin, pushed out to it by at most
+/// this (m), is not tracked again: the push takes it at most this far into a part it
+/// was outside of. Tracking every push again cost the blouse on CMU 02_01 48% more
+/// collision time (17% more frame) and gained nothing in depth or strain over 21 runs
+/// (docs/pipeline.md, Pinched cloth); skipping the pushes up to this long, cloth
+/// resting at the margin, took the cost back to the build before. A longer push (a
+/// particle just arrived) is tracked again, as an inside particle's always is.
+const SHORT_PUSH_M: f32 = 0.0005;
+
+/// Two contact normals whose dot product is below this face each other (a pinch, see
+/// [`pinch_height`]): more than 135° apart.
+const PINCH_FACING: f32 = -0.7;
+
+/// How much deeper than the two planes predict a pinched particle may be found at
+/// its place before the pushes go on instead (m).
+const PINCH_SLACK_M: f32 = 0.001;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pinched_particle_goes_halfway_between_facing_surfaces() {
+        let margin = 0.004;
+        let up = Vec3::y();
+        // Two facing planes 2 mm apart (a cuff between hand and hip): 1 mm from each.
+        let t = pinch_height([Vec3::zeros(), up], [Vec3::new(0.01, 0.002, 0.0), -up], margin).expect("a pinch");
+        assert!((t - 0.001).abs() < 1e-6, "{t}");
+        // Interpenetrating by 3 mm: 1.5 mm inside each.
+        let t = pinch_height([Vec3::zeros(), up], [Vec3::new(0.0, -0.003, 0.02), -up], margin).expect("a pinch");
+        assert!((t + 0.0015).abs() < 1e-6, "{t}");
+        // Tilted by 30° (still facing): the place is as far from each plane.
+        let nb = -Vec3::new(0.5, 0.75f32.sqrt(), 0.0);
+        let pb = Vec3::new(0.0, 0.002, 0.0);
+        let t = pinch_height([Vec3::zeros(), up], [pb, nb], margin).expect("a pinch");
+        let x = t * up;
+        assert!((x.dot(&up) - (x - pb).dot(&nb)).abs() < 1e-6, "{t}");
+        // Two margins apart or more: a push by the margin clears both.
+        assert_eq!(pinch_height([Vec3::zeros(), up], [Vec3::new(0.0, 0.008, 0.0), -up], margin), None);
+        // Not facing (a crease of 90°: the pushes slide the particle out of it).
+        assert_eq!(pinch_height([Vec3::zeros(), up], [Vec3::new(0.002, 0.0, 0.0), -Vec3::x()], margin), None);
+        // A degenerate normal does not place anything.
+        assert_eq!(pinch_height([Vec3::zeros(), up], [Vec3::zeros(), Vec3::repeat(f32::NAN)], margin), None);
     }
 }

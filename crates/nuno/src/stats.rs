@@ -79,6 +79,10 @@ pub struct FrameStats {
     /// left it inside (a crease, or a second body part) is pushed again, at most twice
     /// more (summed over particles and substeps).
     pub repushes: u32,
+    /// Particles put between two facing body surfaces that no push by the collision
+    /// margin clears both of (a cuff between hand and hip, cloth in the armpit),
+    /// summed over particles and substeps.
+    pub pinches: u32,
     /// Nearest-vertex searches restarted from scratch.
     pub reseeds: u32,
     /// Steps that needed blow-up recovery.
@@ -105,6 +109,7 @@ impl FrameStats {
         self.substeps += other.substeps;
         self.collisions += other.collisions;
         self.repushes += other.repushes;
+        self.pinches += other.pinches;
         self.reseeds += other.reseeds;
         self.recoveries += other.recoveries;
         self.max_strain = self.max_strain.max(other.max_strain);
@@ -146,6 +151,7 @@ pub struct StageTable {
     substeps: u64,
     collisions: u64,
     repushes: u64,
+    pinches: u64,
     reseeds: u64,
     recoveries: u64,
     max_strain: f32,
@@ -164,6 +170,7 @@ impl StageTable {
         self.substeps += u64::from(f.substeps);
         self.collisions += u64::from(f.collisions);
         self.repushes += u64::from(f.repushes);
+        self.pinches += u64::from(f.pinches);
         self.reseeds += u64::from(f.reseeds);
         self.recoveries += u64::from(f.recoveries);
         self.max_strain = self.max_strain.max(f.max_strain);
@@ -214,11 +221,12 @@ impl fmt::Display for StageTable {
         let per = |x: u64| if self.frames == 0 { 0.0 } else { x as f64 / self.frames as f64 };
         write!(
             f,
-            "{} frames; per frame: {:.1} substeps, {:.1} contacts ({:.1} pushed again), {:.2} re-seeds; {} recoveries; max strain {:.1}%",
+            "{} frames; per frame: {:.1} substeps, {:.1} contacts ({:.1} pushed again, {:.1} pinched), {:.2} re-seeds; {} recoveries; max strain {:.1}%",
             self.frames,
             per(self.substeps),
             per(self.collisions),
             per(self.repushes),
+            per(self.pinches),
             per(self.reseeds),
             self.recoveries,
             100.0 * self.max_strain

@@ -46,6 +46,8 @@ struct Outcome {
     frames_overstretched: usize,
     /// Extra pushes out of the body (`FrameStats::repushes`), over the run.
     repushes: u64,
+    /// Particles put between two facing body surfaces (`FrameStats::pinches`).
+    pinches: u64,
     worst_attach_mm: f32,
     /// Largest strain of a spring between two attached particles.
     worst_attached_strain: f32,
@@ -95,6 +97,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         frames_strain_over_10pct: 0,
         frames_overstretched: 0,
         repushes: 0,
+        pinches: 0,
         worst_attach_mm: 0.0,
         worst_attached_strain: 0.0,
         cache_agree: (0, 0),
@@ -121,6 +124,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         o.frames_strain_over_10pct += usize::from(st.max_strain > 0.10);
         o.frames_overstretched += usize::from(st.overstretched > 0);
         o.repushes += u64::from(st.repushes);
+        o.pinches += u64::from(st.pinches);
         assert_eq!(st.overstretched > 0, st.max_strain > nuno::coarse::OVERSTRETCHED, "{clip} {garment} frame {f}");
         let depth = scene.penetration(0).into_iter().fold(0.0f32, f32::max) * 1e3;
         o.worst_depth_mm = o.worst_depth_mm.max(depth);
@@ -282,7 +286,7 @@ fn garments_ride_real_motion() {
         // is one of them and the cache's may be the other: counted apart.
         let agree_or_tie = 100.0 * (o.cache_agree.0 + o.cache_ties) as f64 / o.cache_agree.1.max(1) as f64;
         let line = format!(
-            "{clip} {garment}: {} frames; deepest {:.1} mm ({} frames deeper than 2 mm); peak strain {:.1}% ({} frames over 10%, {} flagged overstretched past 50%); attached within {:.2} mm; {:.1} extra pushes per frame; cache closest point within 5 mm of the oracle's for {agree:.2}% of {} near-body queries ({} of the misses equally near, within 1 mm: {agree_or_tie:.2}% counting them), {agree_left:.2}% as the substeps left it; {:.1} ms/frame (test build, with the oracle checks)",
+            "{clip} {garment}: {} frames; deepest {:.1} mm ({} frames deeper than 2 mm); peak strain {:.1}% ({} frames over 10%, {} flagged overstretched past 50%); attached within {:.2} mm; {:.1} extra pushes and {:.1} pinches per frame; cache closest point within 5 mm of the oracle's for {agree:.2}% of {} near-body queries ({} of the misses equally near, within 1 mm: {agree_or_tie:.2}% counting them), {agree_left:.2}% as the substeps left it; {:.1} ms/frame (test build, with the oracle checks)",
             o.frames,
             o.worst_depth_mm,
             o.frames_deeper_2mm,
@@ -291,6 +295,7 @@ fn garments_ride_real_motion() {
             o.frames_overstretched,
             o.worst_attach_mm,
             o.repushes as f64 / o.frames as f64,
+            o.pinches as f64 / o.frames as f64,
             o.cache_agree.1,
             o.cache_ties,
             o.ms_per_frame
@@ -319,9 +324,11 @@ fn garments_ride_real_motion() {
         let _ = writeln!(report, "{line}");
         assert!(o.worst_attach_mm < 5.0, "{line}");
         // Particles the first push leaves inside are pushed again (scene.rs,
-        // MAX_PUSHES): where the blouse is pinched between arm and torso, every run.
+        // MAX_PUSHES), or put between the two surfaces where they face each other
+        // (`pinch_height`): where the blouse is pinched between arm and torso and a
+        // cuff between hand and hip, every run.
         if garment.contains("blouse") {
-            assert!(o.repushes > 0, "{line}");
+            assert!(o.repushes > 0 && o.pinches > 0, "{line}");
         }
         // A tear is reported: never in the walk's pencil skirt (8% peak), on many
         // frames of the dance (65–67 of 240), where the legs spread the long skirt to three
