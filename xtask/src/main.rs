@@ -72,6 +72,12 @@ fn main() -> anyhow::Result<()> {
             c.args(&rest);
             run(c)
         }
+        Some("survey") => {
+            let mut c = cargo();
+            c.args(["run", "--release", "-p", "nuno-eval", "--", "survey", "--out", "docs/pipeline"]);
+            c.args(&rest);
+            run(c)
+        }
         Some("resolution") => {
             let mut c = cargo();
             c.args(["run", "--release", "-p", "nuno-eval", "--", "resolution", "--out", "docs/resolution"]);
@@ -101,7 +107,7 @@ fn main() -> anyhow::Result<()> {
         }
         other => {
             eprintln!(
-                "usage: cargo xtask <ci | tidy | stability [--quick] | spread [--runs N] | resolution [--runs N] | bench [ARGS] | golden [--bless] | gpu [ARGS] | assets>{}",
+                "usage: cargo xtask <ci | tidy | stability [--quick] | spread [--runs N] | survey [--seconds S] | resolution [--runs N] | bench [ARGS] | golden [--bless] | gpu [ARGS] | assets>{}",
                 other.map(|o| format!(" (unknown: {o})")).unwrap_or_default()
             );
             std::process::exit(2)

@@ -6,6 +6,7 @@ mod resolution;
 mod spread;
 mod stability;
 mod surface;
+mod survey;
 
 use std::path::PathBuf;
 
@@ -67,6 +68,19 @@ enum Command {
         #[arg(long, default_value_t = 3)]
         runs: usize,
     },
+    /// Every shared garment on every shared clip, coarse only, as modelled and fitted
+    /// out of the body: frames with a tear, recoveries, errors (needs the shared data).
+    Survey {
+        /// Output folder (`survey.csv`, `survey.md`).
+        #[arg(long, default_value = "docs/pipeline")]
+        out: PathBuf,
+        /// Seconds of each clip after the blend-in (default: the whole clip).
+        #[arg(long)]
+        seconds: Option<f64>,
+        /// Threads running cases at once.
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+    },
 }
 
 /// A file of the shared real data: under `$NUNO_DATA`, else `../shared/data` beside the
@@ -101,5 +115,6 @@ fn main() -> anyhow::Result<()> {
         Command::Surface { out, seconds } => surface::run(&out, seconds),
         Command::Spread { out, runs, offset_ms } => spread::run(&out, runs, offset_ms),
         Command::Resolution { out, seconds, runs } => resolution::run(&out, seconds, runs),
+        Command::Survey { out, seconds, threads } => survey::run(&out, seconds, threads),
     }
 }

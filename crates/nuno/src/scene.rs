@@ -1402,10 +1402,10 @@ impl BodyHook<'_> {
     }
 
     /// Particle `i`, pushed out of surface `a` by the margin, landed inside `b`: where
-    /// the two face each other ([`pinch_height`]), puts it between them, with its
-    /// velocity into either removed, and returns its contact; `None` where they do
-    /// not, or where the body at that place is deeper than the two planes predict
-    /// (then the pushes go on).
+    /// the two face each other with a gap between them ([`pinch_height`]), puts it
+    /// halfway, with its velocity into either removed, and returns its contact; `None`
+    /// where they do not, or where the body at that place is deeper than 1 mm (then
+    /// the pushes go on).
     fn pinch(
         &mut self,
         i: usize,
@@ -1416,8 +1416,7 @@ impl BodyHook<'_> {
         let ((a, va), (b, vb)) = (a, b);
         let t = pinch_height([a.closest, a.normal], [b.closest, b.normal], self.margin)?;
         let target = a.closest + t * a.normal;
-        // The planes are a guess (a forearm is a few centimetres round).
-        if self.track(i, target).signed_distance < t.min(0.0) - PINCH_SLACK_M {
+        if self.track(i, target).signed_distance < -PINCH_SLACK_M {
             return None;
         }
         self.bound[i] = t;
@@ -1436,11 +1435,14 @@ impl BodyHook<'_> {
 /// Where a particle pinched between two facing body surfaces goes: the height above
 /// surface `a` (its closest point and outward normal, m) along `a`'s normal at which
 /// it is as far from `a` as from `b`, each taken as the plane through its closest
-/// point. Half the gap between them where they are apart, minus half the overlap
-/// where the body's parts interpenetrate (a hand sunk into the hip).
+/// point: half the gap between them.
 ///
 /// `None` unless the normals face each other (dot below [`PINCH_FACING`]) and the gap
-/// is narrower than two margins: only then does no push by a margin clear both.
+/// is narrower than two margins (only then does no push by a margin clear both), and
+/// where the surfaces overlap (skinning sinks one body part into the other): a
+/// particle placed inside both stays caught there, and the cloth around it tore
+/// (the blouse in CMU 05_06, frames with a spring past 50% over five runs, median 19
+/// → 77; the pushes go on instead).
 fn pinch_height(a: [Vec3; 2], b: [Vec3; 2], margin: f32) -> Option<f32> {
     let ([pa, na], [pb, nb]) = (a, b);
     let facing = na.dot(&nb);
@@ -1450,7 +1452,7 @@ fn pinch_height(a: [Vec3; 2], b: [Vec3; 2], margin: f32) -> Option<f32> {
     // Along a's normal, b's signed distance falls by −facing per metre while a's grows
     // by one: equal at t.
     let t = (pa - pb).dot(&nb) / (1.0 - facing);
-    (t.is_finite() && t < margin).then_some(t)
+    (t.is_finite() && (0.0..margin).contains(&t)).then_some(t)
 }
 
 /// A particle outside the body but within the margin, pushed out to it by at most
@@ -1466,8 +1468,9 @@ const SHORT_PUSH_M: f32 = 0.0005;
 /// [`pinch_height`]): more than 135° apart.
 const PINCH_FACING: f32 = -0.7;
 
-/// How much deeper than the two planes predict a pinched particle may be found at
-/// its place before the pushes go on instead (m).
+/// How deep inside the body a pinched particle's place may be found (m) before the
+/// pushes go on instead: the planes are a guess, and a forearm is a few centimetres
+/// round.
 const PINCH_SLACK_M: f32 = 0.001;
 
 #[cfg(test)]
@@ -1481,9 +1484,10 @@ mod tests {
         // Two facing planes 2 mm apart (a cuff between hand and hip): 1 mm from each.
         let t = pinch_height([Vec3::zeros(), up], [Vec3::new(0.01, 0.002, 0.0), -up], margin).expect("a pinch");
         assert!((t - 0.001).abs() < 1e-6, "{t}");
-        // Interpenetrating by 3 mm: 1.5 mm inside each.
-        let t = pinch_height([Vec3::zeros(), up], [Vec3::new(0.0, -0.003, 0.02), -up], margin).expect("a pinch");
-        assert!((t + 0.0015).abs() < 1e-6, "{t}");
+        // Interpenetrating by 3 mm: no place outside both; the pushes go on.
+        assert_eq!(pinch_height([Vec3::zeros(), up], [Vec3::new(0.0, -0.003, 0.02), -up], margin), None);
+        // Touching: on both.
+        assert_eq!(pinch_height([Vec3::zeros(), up], [Vec3::new(0.0, 0.0, 0.02), -up], margin), Some(0.0));
         // Tilted by 30° (still facing): the place is as far from each plane.
         let nb = -Vec3::new(0.5, 0.75f32.sqrt(), 0.0);
         let pb = Vec3::new(0.0, 0.002, 0.0);

@@ -134,7 +134,7 @@ fn detail_surfaces_on_real_motion() {
         // wrinkle 9 mm high on a leg rose across a 1 cm gap 2.8 mm into the body part facing it until
         // the final check asked the second opinion for tall wrinkles found outside.
         ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.57, 2.0),
-        // The share of deep vertices (0.091% today, 0.085% before pinched coarse cloth
+        // The share of deep vertices (0.064% today, 0.085% before pinched coarse cloth
         // went halfway between the surfaces pinching it, 0.097% before the collar hung by
         // its fold; 0.054% before the front was braced shut and the torso passed the
         // forearms, docs/pipeline.md: the armpits and cuffs squeezed harder) was 0.127%

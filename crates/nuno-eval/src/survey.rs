@@ -1,0 +1,169 @@
+//! Every shared garment on every shared clip, coarse only, as modelled and fitted out
+//! of the body (`RestFit`): where the method fails, not only where the acceptance runs
+//! look. Per run: frames that end with a spring past 50% (a tear,
+//! `FrameStats::overstretched`), blow-up recoveries, the peak strain, and the error if
+//! a step failed. One run per case: the counts move by tens of percent with the clip
+//! started a fraction of a millisecond later (docs/pipeline.md, the spread), so read
+//! the totals and the errors, not one cell against another.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use anyhow::Context as _;
+use nuno::{GarmentSpec, MotionSource, RestFit, Scene, SceneParams};
+
+use crate::data;
+
+/// One run's figures.
+#[derive(Clone, Debug, Default)]
+struct Outcome {
+    frames: usize,
+    torn_frames: usize,
+    recoveries: u32,
+    peak_strain: f32,
+    /// The step's error and the simulated time it came at.
+    error: Option<(f64, String)>,
+}
+
+/// Files with `ext` in `dir`, sorted by name.
+fn files(dir: &Path, ext: &str) -> anyhow::Result<Vec<PathBuf>> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == ext))
+        .collect();
+    v.sort();
+    Ok(v)
+}
+
+fn stem(p: &Path) -> String {
+    p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+}
+
+fn run_once(garment: &Path, clip: &Path, fit: RestFit, seconds: Option<f64>) -> anyhow::Result<Outcome> {
+    let c = nuno::body::bvh::Bvh::read(clip)?.to_clip(Default::default())?;
+    let opts = nuno::mesh::obj::ObjReadOptions { unit: nuno::mesh::LengthUnit::Decimetre };
+    let mesh = nuno::mesh::obj::read_obj(garment, opts)?.0;
+    let mut spec = GarmentSpec::new(stem(garment), mesh);
+    spec.surface = None;
+    spec.rest_fit = fit;
+    let params = SceneParams::default();
+    let clip_s = seconds.unwrap_or(c.motion_duration_s()).min(c.motion_duration_s());
+    let frames = ((clip_s + f64::from(params.blend_in_s)) * 60.0).round() as usize;
+    let body = nuno::assets::default_body()?;
+    let mut scene = Scene::new(body, MotionSource::Retargeted(c, Default::default()), vec![spec], params)?;
+    let mut o = Outcome::default();
+    for f in 0..frames {
+        match scene.step(1.0 / 60.0) {
+            Ok(st) => {
+                o.frames += 1;
+                o.torn_frames += usize::from(st.overstretched > 0);
+                o.recoveries += st.recoveries;
+                o.peak_strain = o.peak_strain.max(st.max_strain);
+            }
+            Err(e) => {
+                o.error = Some((f as f64 / 60.0, e.to_string()));
+                break;
+            }
+        }
+    }
+    Ok(o)
+}
+
+/// Runs every case on `threads` threads; writes `survey.csv` and `survey.md` to `out`.
+pub(crate) fn run(out: &Path, seconds: Option<f64>, threads: usize) -> anyhow::Result<()> {
+    let garments = files(&data("garments/makehuman-on-female"), "obj")?;
+    let mocap = data("mocap");
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(&mocap)
+        .with_context(|| format!("reading {}", mocap.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    let mut clips = Vec::new();
+    for dir in dirs {
+        clips.extend(files(&dir, "bvh")?);
+    }
+    let fits = [RestFit::AsModelled, RestFit::OutOfBody];
+    let cases: Vec<(usize, usize, usize)> = (0..garments.len())
+        .flat_map(|g| (0..clips.len()).flat_map(move |c| (0..fits.len()).map(move |f| (g, c, f))))
+        .collect();
+    anyhow::ensure!(!cases.is_empty(), "no shared garments or clips under {}", data("").display());
+    let next = AtomicUsize::new(0);
+    let results = Mutex::new((0..cases.len()).map(|_| None).collect::<Vec<Option<anyhow::Result<Outcome>>>>());
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&(g, c, f)) = cases.get(k) else { break };
+                    let r = run_once(&garments[g], &clips[c], fits[f], seconds);
+                    eprintln!("{} {} {}: {r:?}", stem(&garments[g]), stem(&clips[c]), fit_name(fits[f]));
+                    results.lock().expect("no thread panicked holding it")[k] = Some(r);
+                }
+            });
+        }
+    });
+    let results = results.into_inner().expect("no thread panicked holding it");
+    let mut csv = String::from("garment,clip,fit,frames,torn_frames,recoveries,peak_strain,error_at_s,error\n");
+    let mut by_case = Vec::with_capacity(cases.len());
+    for (&(g, c, f), r) in cases.iter().zip(results) {
+        let o = r
+            .context("a case was not run")?
+            .with_context(|| format!("{} on {}", stem(&garments[g]), stem(&clips[c])))?;
+        let (at, err) = o.error.clone().map_or((String::new(), String::new()), |(t, e)| (format!("{t:.2}"), e));
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{:.3},{at},\"{}\"",
+            stem(&garments[g]),
+            stem(&clips[c]),
+            fit_name(fits[f]),
+            o.frames,
+            o.torn_frames,
+            o.recoveries,
+            o.peak_strain,
+            err.replace('"', "'")
+        );
+        by_case.push(o);
+    }
+    let cell = |g: usize, c: usize, f: usize| &by_case[(g * clips.len() + c) * fits.len() + f];
+    let show = |o: &Outcome| match &o.error {
+        Some((t, _)) => format!("{} (error at {t:.1} s)", o.torn_frames),
+        None => o.torn_frames.to_string(),
+    };
+    let mut md = String::from("| garment |");
+    for c in &clips {
+        let _ = write!(md, " {} |", stem(c));
+    }
+    md.push_str(" total |\n|---|");
+    md.push_str(&"---|".repeat(clips.len() + 1));
+    md.push('\n');
+    for (g, garment) in garments.iter().enumerate() {
+        let _ = write!(md, "| {} |", stem(garment).trim_end_matches("_on_female"));
+        for c in 0..clips.len() {
+            let _ = write!(md, " {} → {} |", show(cell(g, c, 0)), show(cell(g, c, 1)));
+        }
+        let total = |f: usize| (0..clips.len()).map(|c| cell(g, c, f).torn_frames).sum::<usize>();
+        let _ = writeln!(md, " {} → {} |", total(0), total(1));
+    }
+    let _ = writeln!(
+        md,
+        "\nFrames that end with a coarse spring past 50% (a tear), as modelled → fitted out of the body \
+         (`RestFit`), one run each, {}; a failed run counts up to its error.",
+        seconds.map_or("whole clips".to_owned(), |s| format!("the first {s} s of each clip"))
+    );
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    std::fs::write(out.join("survey.csv"), csv).with_context(|| format!("writing {}", out.display()))?;
+    std::fs::write(out.join("survey.md"), &md).with_context(|| format!("writing {}", out.display()))?;
+    print!("{md}");
+    Ok(())
+}
+
+fn fit_name(f: RestFit) -> &'static str {
+    match f {
+        RestFit::AsModelled => "as-modelled",
+        RestFit::OutOfBody => "out-of-body",
+    }
+}
