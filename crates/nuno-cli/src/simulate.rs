@@ -40,10 +40,11 @@ pub(crate) struct SimulateArgs {
     /// passes them instead of being hooked) or all.
     #[arg(long, default_value = "sleeves")]
     forearms: String,
-    /// The garments' rest shape: as-modelled, or out-of-body (particles modelled inside
+    /// The garments' rest shape: as-modelled, out-of-body (particles modelled inside
     /// the body are first placed the collision margin outside it; a T-shirt modelled
-    /// into the armpits no longer tears there).
-    #[arg(long, default_value = "as-modelled")]
+    /// into the armpits no longer tears there), or auto (out-of-body for a garment
+    /// modelled more than 5 mm inside the body somewhere).
+    #[arg(long, default_value = "auto")]
     fit: String,
     /// Which garment meshes to write per frame: coarse (the simulated cage), detail
     /// (the PN surface with wrinkles and shading normals) or both.
@@ -103,9 +104,10 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         f => bail!("--forearms {f:?}: use sleeves or all"),
     };
     let rest_fit = match args.fit.as_str() {
+        "auto" => RestFit::Auto,
         "as-modelled" => RestFit::AsModelled,
         "out-of-body" => RestFit::OutOfBody,
-        f => bail!("--fit {f:?}: use as-modelled or out-of-body"),
+        f => bail!("--fit {f:?}: use auto, as-modelled or out-of-body"),
     };
     let (write_coarse, write_detail) = match args.write.as_str() {
         "coarse" => (true, false),

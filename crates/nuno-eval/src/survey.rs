@@ -163,6 +163,7 @@ pub(crate) fn run(out: &Path, seconds: Option<f64>, threads: usize) -> anyhow::R
 
 fn fit_name(f: RestFit) -> &'static str {
     match f {
+        RestFit::Auto => "auto",
         RestFit::AsModelled => "as-modelled",
         RestFit::OutOfBody => "out-of-body",
     }

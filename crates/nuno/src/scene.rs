@@ -113,13 +113,22 @@ const COLLAR_MIN_RISE_M: f32 = 0.005;
 /// T-shirt has 65 of its 271 cage particles inside, down to 6.8 mm, at the armpits and
 /// shoulders; the pants 46, 4.4 mm). The collision pushes them out on the first frame,
 /// and the springs there start stretched: the T-shirt's armpits tore (a spring past
-/// 50%) on 56–62 frames of CMU 02_01 in each of three runs, none with
-/// [`RestFit::OutOfBody`]; the casual suits 35–69 → 0–1 (docs/pipeline.md, Rest fit).
+/// 50%) on 56–62 frames of CMU 02_01 in each of three runs, none fitted out of the
+/// body; the casual suits 35–69 → 0–1 (docs/pipeline.md, Rest fit).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum RestFit {
-    /// As modelled (the default): the acceptance runs' garments were measured so, and
-    /// fitting moves their tails both ways (docs/pipeline.md, Rest fit).
+    /// [`RestFit::OutOfBody`] for a garment modelled deeper inside the body than
+    /// [`AUTO_FIT_DEPTH_M`] somewhere, else [`RestFit::AsModelled`] (the default).
+    /// Measured over every shared clip (`cargo xtask survey`, docs/pipeline/survey.md,
+    /// frames with a tear summed over 8 clips, as modelled → fitted): the three shared
+    /// garments modelled 6.8 mm deep gain (the T-shirt 803 → 114, the casual suits
+    /// 1,268 → 597 and 1,161 → 479), those modelled 4.4–4.8 mm deep do not, or not
+    /// all (the blouse 85 → 28, the elegant suit 195 → 379, the pants 538 → 545), and
+    /// fitting moves the acceptance runs' tails both ways (docs/pipeline.md).
     #[default]
+    Auto,
+    /// As modelled: inside particles are pushed out by the collision on the first
+    /// frame.
     AsModelled,
     /// Each particle inside the body parts the garment collides with at rest is first
     /// placed the collision margin outside, along the way out of its closest body
@@ -128,6 +137,24 @@ pub enum RestFit {
     /// pass them ([`ForearmContact::Sleeves`]): which particles pass is read from the
     /// fitted shape.
     OutOfBody,
+}
+
+/// How deep inside the body a garment must be modelled somewhere (m) for
+/// [`RestFit::Auto`] to fit it out: between the shared garments that gain from the
+/// fit (6.8 mm deep) and those that do not (4.4–4.8 mm), above the collision margin
+/// (4 mm) that the first frame's push adds to a particle's depth.
+pub const AUTO_FIT_DEPTH_M: f32 = 0.005;
+
+impl RestFit {
+    /// The fit for a garment whose deepest particle at rest is `deepest_m` inside the
+    /// body: [`RestFit::Auto`] decided, the others as they are.
+    pub fn resolve(self, deepest_m: f32) -> RestFit {
+        match self {
+            RestFit::Auto if deepest_m > AUTO_FIT_DEPTH_M => RestFit::OutOfBody,
+            RestFit::Auto => RestFit::AsModelled,
+            fit => fit,
+        }
+    }
 }
 
 /// How many points of `x` `oracle` finds inside the body, and the deepest (m); with
@@ -247,7 +274,8 @@ pub struct GarmentSpec {
     pub collision: CollisionRegion,
     /// Which of its particles the forearms of that region push.
     pub forearms: ForearmContact,
-    /// Its rest shape as modelled, or fitted out of the body first.
+    /// Its rest shape: as modelled, fitted out of the body first, or (the default)
+    /// fitted where it is modelled deep inside ([`RestFit::Auto`]).
     pub rest_fit: RestFit,
     /// Which openings are closed.
     pub closures: Closures,
@@ -268,7 +296,7 @@ impl GarmentSpec {
             attachment: Attachment::Auto,
             collision: CollisionRegion::Auto,
             forearms: ForearmContact::Sleeves,
-            rest_fit: RestFit::AsModelled,
+            rest_fit: RestFit::Auto,
             closures: Closures::Auto,
             surface: Some(SurfaceParams::default()),
         }
@@ -356,7 +384,8 @@ pub struct Garment {
     /// How many cage particles the garment as modelled has inside the body parts it
     /// collides with, and the deepest (m): what [`RestFit::OutOfBody`] fits out.
     pub inside_as_modelled: (usize, f32),
-    /// Its rest shape: as modelled, or fitted out of the body.
+    /// Its rest shape as built: as modelled, or fitted out of the body
+    /// ([`RestFit::Auto`] resolved).
     pub rest_fit: RestFit,
     /// Per body vertex, whether it is on a forearm that only some particles collide
     /// with ([`ForearmContact::Sleeves`]); empty where every particle collides with
@@ -399,12 +428,12 @@ impl Garment {
         &self.attachments.anchored
     }
 
-    /// How many cage particles [`RestFit::OutOfBody`] moved out of the body at rest
-    /// (0 as modelled).
+    /// How many cage particles the rest fit moved out of the body at rest (0 as
+    /// modelled).
     pub fn fitted_at_rest(&self) -> usize {
         match self.rest_fit {
-            RestFit::AsModelled => 0,
             RestFit::OutOfBody => self.inside_as_modelled.0,
+            RestFit::AsModelled | RestFit::Auto => 0,
         }
     }
 
@@ -933,10 +962,22 @@ fn build_garment(
     let mut oracle = Oracle::new(&surface, view.current)?;
     let collision_joints = joints.iter().map(|&j| names[j].clone()).collect();
 
-    // The cage's rest shape, fitted out of the body if asked: the rest lengths, the
-    // anchors and the surface's rest are all read from it below.
-    let fit_margin = (spec.rest_fit == RestFit::OutOfBody).then_some(params.collision_margin_m);
-    let inside_as_modelled = inside_at_rest(&mut cage.mesh.positions, &oracle, fit_margin);
+    // The cage's rest shape, fitted out of the body if asked (or if `Auto` finds it
+    // deep enough inside): the rest lengths, the anchors and the surface's rest are
+    // all read from it below.
+    let margin = params.collision_margin_m;
+    let (inside_as_modelled, rest_fit) = match spec.rest_fit {
+        RestFit::Auto => {
+            let found = inside_at_rest(&mut cage.mesh.positions, &oracle, None);
+            let fit = spec.rest_fit.resolve(found.1);
+            if fit == RestFit::OutOfBody {
+                inside_at_rest(&mut cage.mesh.positions, &oracle, Some(margin));
+            }
+            (found, fit)
+        }
+        RestFit::OutOfBody => (inside_at_rest(&mut cage.mesh.positions, &oracle, Some(margin)), RestFit::OutOfBody),
+        RestFit::AsModelled => (inside_at_rest(&mut cage.mesh.positions, &oracle, None), RestFit::AsModelled),
+    };
     let mut model = ClothModel::from_mesh(&cage.mesh, &cage_topology, &spec.material).map_err(coarse_err)?;
     let x0 = cage.mesh.positions.clone();
     let n = x0.len();
@@ -1067,7 +1108,7 @@ fn build_garment(
         closures,
         closure_braces: braces,
         inside_as_modelled,
-        rest_fit: spec.rest_fit,
+        rest_fit,
         forearm_vertex,
         passes_forearms,
         off_forearms,

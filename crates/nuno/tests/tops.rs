@@ -159,3 +159,30 @@ fn a_tshirt_fitted_out_of_the_body_does_not_tear_at_the_armpits() {
     assert!(fitted <= 2, "fitted, it tore on {fitted} frames");
     assert!(as_modelled >= 20, "the tears this guards against: only {as_modelled} frames as modelled");
 }
+
+/// The default rest fit ([`RestFit::Auto`]) fits a garment out of the body where it is
+/// modelled deeper inside than [`nuno::AUTO_FIT_DEPTH_M`]: the T-shirt (6.8 mm at the
+/// armpits) is fitted, the blouse (4.8 mm) is left as modelled, and each built
+/// garment says which it got. On the standing body (no step).
+#[test]
+fn the_default_rest_fit_fits_only_garments_modelled_deep_inside() {
+    let body = nuno::assets::default_body().expect("embedded body");
+    let specs = vec![garment("tshirt_on_female.obj"), garment("blouse_longsleeve_on_female.obj")];
+    assert!(specs.iter().all(|s| s.rest_fit == RestFit::Auto), "the default");
+    let mut scene = Scene::new(body, MotionSource::Rest, specs, SceneParams::default()).expect("builds");
+    // Fitted, no particle of the T-shirt starts inside the body; the blouse's do.
+    let deepest = |scene: &mut Scene, g: usize| scene.penetration(g).into_iter().fold(0.0f32, f32::max);
+    let (tshirt_in, blouse_in) = (deepest(&mut scene, 0), deepest(&mut scene, 1));
+    assert!(tshirt_in < 1e-4 && blouse_in > 0.004, "deepest at rest: T-shirt {tshirt_in} m, blouse {blouse_in} m");
+    let [tshirt, blouse] = scene.garments() else { panic!("two garments") };
+    let depth = |g: &nuno::Garment| g.inside_as_modelled.1;
+    assert!(depth(tshirt) > nuno::AUTO_FIT_DEPTH_M && depth(blouse) < nuno::AUTO_FIT_DEPTH_M);
+    assert_eq!(tshirt.rest_fit, RestFit::OutOfBody);
+    assert_eq!(tshirt.fitted_at_rest(), tshirt.inside_as_modelled.0);
+    assert_eq!(blouse.rest_fit, RestFit::AsModelled);
+    assert_eq!(blouse.fitted_at_rest(), 0);
+    assert_eq!(RestFit::Auto.resolve(0.0068), RestFit::OutOfBody);
+    assert_eq!(RestFit::Auto.resolve(0.0048), RestFit::AsModelled);
+    assert_eq!(RestFit::AsModelled.resolve(0.02), RestFit::AsModelled);
+    assert_eq!(RestFit::OutOfBody.resolve(0.0), RestFit::OutOfBody);
+}
