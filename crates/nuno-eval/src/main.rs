@@ -94,7 +94,12 @@ fn data(rel: &str) -> PathBuf {
 
 /// A CMU clip of the shared data by its id (`02_01`), converted with the default import.
 fn cmu_clip(id: &str) -> anyhow::Result<nuno::body::motion::Clip> {
-    Ok(nuno::body::bvh::Bvh::read(&data(&format!("mocap/cmu-mb/{id}.bvh")))?.to_clip(Default::default())?)
+    bvh_clip(&data(&format!("mocap/cmu-mb/{id}.bvh")))
+}
+
+/// A BVH clip, converted with the default import.
+fn bvh_clip(path: &std::path::Path) -> anyhow::Result<nuno::body::motion::Clip> {
+    Ok(nuno::body::bvh::Bvh::read(path)?.to_clip(Default::default())?)
 }
 
 /// A shared MakeHuman garment fitted to the female body, by file name (decimetres).

@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use anyhow::Context as _;
 use nuno::{GarmentSpec, MotionSource, RestFit, Scene, SceneParams};
 
-use crate::data;
+use crate::{bvh_clip, data, makehuman_garment};
 
 /// One run's figures.
 #[derive(Clone, Debug, Default)]
@@ -27,15 +27,20 @@ struct Outcome {
     error: Option<(f64, String)>,
 }
 
-/// Files with `ext` in `dir`, sorted by name.
-fn files(dir: &Path, ext: &str) -> anyhow::Result<Vec<PathBuf>> {
+/// The entries of `dir` that `keep` accepts, sorted by name.
+fn entries(dir: &Path, keep: impl Fn(&Path) -> bool) -> anyhow::Result<Vec<PathBuf>> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| format!("reading {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == ext))
+        .filter(|p| keep(p))
         .collect();
     v.sort();
     Ok(v)
+}
+
+/// Files ending in `.ext` in `dir`, sorted by name.
+fn files(dir: &Path, ext: &str) -> anyhow::Result<Vec<PathBuf>> {
+    entries(dir, |p| p.extension().is_some_and(|x| x == ext))
 }
 
 fn stem(p: &Path) -> String {
@@ -43,9 +48,9 @@ fn stem(p: &Path) -> String {
 }
 
 fn run_once(garment: &Path, clip: &Path, fit: RestFit, seconds: Option<f64>) -> anyhow::Result<Outcome> {
-    let c = nuno::body::bvh::Bvh::read(clip)?.to_clip(Default::default())?;
-    let opts = nuno::mesh::obj::ObjReadOptions { unit: nuno::mesh::LengthUnit::Decimetre };
-    let mesh = nuno::mesh::obj::read_obj(garment, opts)?.0;
+    let c = bvh_clip(clip)?;
+    let file = garment.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
+    let mesh = makehuman_garment(&file)?;
     let mut spec = GarmentSpec::new(stem(garment), mesh);
     spec.surface = None;
     spec.rest_fit = fit;
@@ -75,15 +80,8 @@ fn run_once(garment: &Path, clip: &Path, fit: RestFit, seconds: Option<f64>) -> 
 /// Runs every case on `threads` threads; writes `survey.csv` and `survey.md` to `out`.
 pub(crate) fn run(out: &Path, seconds: Option<f64>, threads: usize) -> anyhow::Result<()> {
     let garments = files(&data("garments/makehuman-on-female"), "obj")?;
-    let mocap = data("mocap");
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(&mocap)
-        .with_context(|| format!("reading {}", mocap.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_dir())
-        .collect();
-    dirs.sort();
     let mut clips = Vec::new();
-    for dir in dirs {
+    for dir in entries(&data("mocap"), Path::is_dir)? {
         clips.extend(files(&dir, "bvh")?);
     }
     let fits = [RestFit::AsModelled, RestFit::OutOfBody];

@@ -7,7 +7,9 @@ use nuno_body::{Body, BodyError, BodyPoser, Pose};
 use nuno_coarse::{Cloth, ClothModel, CoarseError, Contact, Material, SimParams, State, StepHook};
 use nuno_mesh::cage::{Cage, CageParams, build_cage};
 use nuno_mesh::{MeshError, PolyMesh, Topology, Vec3};
-use nuno_proximity::{Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, NearestCache, Oracle, ProximityError};
+use nuno_proximity::{
+    Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, NearestCache, Oracle, OracleAnswer, ProximityError,
+};
 
 use crate::attach::Attachments;
 use crate::{BodyContext, FrameStats, GarmentSurface, Stage, SurfaceParams, SurfaceReport, timed};
@@ -157,23 +159,18 @@ impl RestFit {
     }
 }
 
-/// How many points of `x` `oracle` finds inside the body, and the deepest (m); with
-/// `fit_margin`, each of them is placed that far outside, straight out from its closest
-/// body point.
-fn inside_at_rest(x: &mut [Vec3], oracle: &Oracle, fit_margin: Option<f32>) -> (usize, f32) {
-    let (mut inside, mut deepest) = (0, 0.0f32);
-    for p in x.iter_mut() {
-        let a = oracle.query(*p);
-        // A point exactly on the surface is not inside; deeper ones have a direction.
-        if a.inside && a.distance > 1e-6 {
-            inside += 1;
-            deepest = deepest.max(a.distance);
-            if let Some(margin) = fit_margin {
-                *p = a.closest + (a.closest - *p) * (margin / a.distance);
-            }
-        }
+/// The points of `x` that `oracle` finds inside the body, with its answers (a point
+/// exactly on the surface is not inside; deeper ones have a direction out).
+fn inside_at_rest(x: &[Vec3], oracle: &Oracle) -> Vec<(usize, OracleAnswer)> {
+    x.iter().enumerate().map(|(i, &p)| (i, oracle.query(p))).filter(|(_, a)| a.inside && a.distance > 1e-6).collect()
+}
+
+/// Places each point of `x` found inside (`inside_at_rest`) `margin` outside, straight
+/// out from its closest body point.
+fn fit_out_of_body(x: &mut [Vec3], inside: &[(usize, OracleAnswer)], margin: f32) {
+    for (i, a) in inside {
+        x[*i] = a.closest + (a.closest - x[*i]) * (margin / a.distance);
     }
-    (inside, deepest)
 }
 
 /// Which particles hang on the body (follow their body point exactly).
@@ -431,10 +428,7 @@ impl Garment {
     /// How many cage particles the rest fit moved out of the body at rest (0 as
     /// modelled).
     pub fn fitted_at_rest(&self) -> usize {
-        match self.rest_fit {
-            RestFit::OutOfBody => self.inside_as_modelled.0,
-            RestFit::AsModelled | RestFit::Auto => 0,
-        }
+        if self.rest_fit == RestFit::OutOfBody { self.inside_as_modelled.0 } else { 0 }
     }
 
     /// The nearest-vertex cache.
@@ -906,7 +900,7 @@ fn build_garment(
     detail.validate().map_err(mesh_err)?;
     detail.orient_consistently().map_err(mesh_err)?;
     let area: f32 = (0..detail.n_faces()).map(|f| detail.face_area(f)).sum();
-    let cage = match spec.cage {
+    let mut cage = match spec.cage {
         CageChoice::Auto => build_cage(&detail, &CageParams::for_area(area)).map_err(mesh_err)?,
         CageChoice::Vertices(n) => {
             build_cage(&detail, &CageParams { target_vertices: n, ..CageParams::for_area(area) }).map_err(mesh_err)?
@@ -916,7 +910,6 @@ fn build_garment(
                 .map_err(mesh_err)?
         }
     };
-    let mut cage = cage;
     let cage_topology = Topology::new(&cage.mesh).map_err(mesh_err)?;
 
     // The body parts this garment collides with.
@@ -965,19 +958,12 @@ fn build_garment(
     // The cage's rest shape, fitted out of the body if asked (or if `Auto` finds it
     // deep enough inside): the rest lengths, the anchors and the surface's rest are
     // all read from it below.
-    let margin = params.collision_margin_m;
-    let (inside_as_modelled, rest_fit) = match spec.rest_fit {
-        RestFit::Auto => {
-            let found = inside_at_rest(&mut cage.mesh.positions, &oracle, None);
-            let fit = spec.rest_fit.resolve(found.1);
-            if fit == RestFit::OutOfBody {
-                inside_at_rest(&mut cage.mesh.positions, &oracle, Some(margin));
-            }
-            (found, fit)
-        }
-        RestFit::OutOfBody => (inside_at_rest(&mut cage.mesh.positions, &oracle, Some(margin)), RestFit::OutOfBody),
-        RestFit::AsModelled => (inside_at_rest(&mut cage.mesh.positions, &oracle, None), RestFit::AsModelled),
-    };
+    let inside = inside_at_rest(&cage.mesh.positions, &oracle);
+    let inside_as_modelled = (inside.len(), inside.iter().map(|(_, a)| a.distance).fold(0.0f32, f32::max));
+    let rest_fit = spec.rest_fit.resolve(inside_as_modelled.1);
+    if rest_fit == RestFit::OutOfBody {
+        fit_out_of_body(&mut cage.mesh.positions, &inside, params.collision_margin_m);
+    }
     let mut model = ClothModel::from_mesh(&cage.mesh, &cage_topology, &spec.material).map_err(coarse_err)?;
     let x0 = cage.mesh.positions.clone();
     let n = x0.len();
