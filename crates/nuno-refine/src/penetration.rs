@@ -66,6 +66,16 @@ pub trait BodyProbe {
         let _ = p;
         None
     }
+    /// Whether seeds `a` and `b` (from [`BodyProbe::seed`]) lie on the same body part,
+    /// as far as the probe can tell (a limb, the torso). Where a patch's corners are
+    /// seeded on different parts, [`Penetration::run`] probes each of its detail points
+    /// from a corner's seed on each part (see
+    /// [`PenetrationParams::probe_corners_across_parts`]). Default: true (one part), a
+    /// single seed per point.
+    fn one_part(&self, a: u32, b: u32) -> bool {
+        let _ = (a, b);
+        true
+    }
 }
 
 /// Settings of [`Penetration`].
@@ -105,6 +115,23 @@ pub struct PenetrationParams {
     /// in detail collision with it, about 13 ms without (+21% of its frame). A loose
     /// garment far from other body parts can turn it off.
     pub second_opinion_on_tall_wrinkles: bool,
+    /// On a patch whose corners the probe seeds on different body parts
+    /// ([`BodyProbe::one_part`]: an armpit patch with corners on the arm and on the
+    /// torso, a crotch patch on both legs), each detail point is probed from a corner's
+    /// seed on every part and the nearest answer kept (true, the default), or only from
+    /// the seed of the corner nearest to it in the patch (false).
+    ///
+    /// A walk from one part's seed ends on that part, and a point inside the other part
+    /// reads outside: it is not raised, and a wrinkle on it passes the clearance's ball
+    /// test. Measured on `crates/nuno/tests/surface_real.rs` (checked detail vertices
+    /// deeper than 2 mm, false → true): the blouse in CMU 02_01 0.064 → 0.032%
+    /// (deepest 18.3 → 11.5 mm); in 05_06 the long skirt 0.090 → 0.056%, the pants
+    /// 0.153 → 0.100%, the blouse 0.105 → 0.078%; the walking skirt and pants had none
+    /// either way. Cost: detail collision +14% on the embedded skirt (`table1`, 2.35 →
+    /// 2.67 ms), +6% on the walking pants and blouse (16.8 → 17.8 ms a frame). Every
+    /// patch probed from every corner left fewer deep points on the walking blouse (228
+    /// samples against 336; 683 without) for 15 times the extra time (`table1`: 7.2 ms).
+    pub probe_corners_across_parts: bool,
 }
 
 impl Default for PenetrationParams {
@@ -116,6 +143,7 @@ impl Default for PenetrationParams {
             iterations: 3,
             max_raise_m: 0.03,
             second_opinion_on_tall_wrinkles: true,
+            probe_corners_across_parts: true,
         }
     }
 }
@@ -154,6 +182,11 @@ pub struct PenetrationStats {
     /// Vertices not probed because last frame's distance, less the motion since,
     /// proved them out of reach.
     pub skipped_by_bound: usize,
+    /// Touching triangles whose corners the probe seeds on different body parts
+    /// ([`PenetrationParams::probe_corners_across_parts`]).
+    pub triangles_across_parts: usize,
+    /// Probes from the other corners' seeds on those triangles.
+    pub corner_probes: usize,
 }
 
 /// A detail vertex that its final height (wrinkles included) left inside the body, and
@@ -269,6 +302,10 @@ impl Penetration {
                 continue;
             }
             stats.triangles_touching += 1;
+            let seeds = tri.map(|c| probe.seed(c));
+            let across = params.probe_corners_across_parts
+                && !(probe.one_part(seeds[0], seeds[1]) && probe.one_part(seeds[0], seeds[2]));
+            stats.triangles_across_parts += usize::from(across);
             let grid = tess.triangle_grid(t);
             self.touch.fill(false);
             for (k, &(i, j)) in [(0, 0), (n, 0), (0, n)].iter().enumerate() {
@@ -277,7 +314,7 @@ impl Penetration {
                 // is raised like any detail vertex.
                 let v = tri[k] as usize;
                 if coarse_distance[v] < params.margin_m && self.tested[v].is_nan() {
-                    self.test_vertex(surface, v, probe.seed(tri[k]), probe, params, &mut stats);
+                    self.test_vertex(surface, v, [seeds[k], NO_SEED, NO_SEED], probe, params, &mut stats);
                 }
             }
             for w in strides.windows(2) {
@@ -317,7 +354,12 @@ impl Penetration {
                         } else {
                             2
                         };
-                        self.test_vertex(surface, d, probe.seed(tri[corner]), probe, params, &mut stats)
+                        let starts = if across {
+                            [seeds[corner], seeds[(corner + 1) % 3], seeds[(corner + 2) % 3]]
+                        } else {
+                            [seeds[corner], NO_SEED, NO_SEED]
+                        };
+                        self.test_vertex(surface, d, starts, probe, params, &mut stats)
                     } else {
                         self.tested[d]
                     };
@@ -493,21 +535,22 @@ impl Penetration {
             .fold(f32::NEG_INFINITY, f32::max)
     }
 
-    /// Probes detail vertex `d` (from its carried hint and this frame's `fresh` seed),
+    /// Probes detail vertex `d` (from its carried hint and this frame's seeds: the first
+    /// with the hint, the others, [`NO_SEED`] for none, alone, the nearest answer kept),
     /// records its floor and base distance, counts it; returns the base distance.
     fn test_vertex(
         &mut self,
         surface: &PnSurface,
         d: usize,
-        fresh: u32,
+        seeds: [u32; 3],
         probe: &mut dyn BodyProbe,
         params: &PenetrationParams,
         stats: &mut PenetrationStats,
     ) -> f32 {
         if self.hints[d] == ProbeHint::NONE {
-            self.hints[d] = ProbeHint::at(fresh);
+            self.hints[d] = ProbeHint::at(seeds[0]);
         }
-        let (dist, h, ok) = raise(surface, d, probe, &mut self.hints[d], fresh, params);
+        let (dist, h, ok) = raise(surface, d, probe, &mut self.hints[d], seeds, params, &mut stats.corner_probes);
         stats.vertices_tested += 1;
         stats.unresolved += usize::from(!ok);
         self.stuck[d] = !ok;
@@ -534,11 +577,29 @@ fn raise(
     d: usize,
     probe: &mut dyn BodyProbe,
     hint: &mut ProbeHint,
-    fresh: u32,
+    seeds: [u32; 3],
     params: &PenetrationParams,
+    corner_probes: &mut usize,
 ) -> (f32, f32, bool) {
     let (p, n) = (surface.positions[d], surface.normals[d]);
-    let first = probe.probe(p, hint, fresh);
+    let fresh = seeds[0];
+    let mut first = probe.probe(p, hint, fresh);
+    // The other corners' seeds (a patch across two body parts), alone, one per part
+    // other than the answer's; the hint follows the nearest answer, so the raises below
+    // start there.
+    let mut tried = [hint.vertex, NO_SEED];
+    for &seed in &seeds[1..] {
+        if seed == NO_SEED || tried.iter().any(|&t| t != NO_SEED && (t == seed || probe.one_part(t, seed))) {
+            continue;
+        }
+        tried[1] = seed;
+        *corner_probes += 1;
+        let mut other = ProbeHint::at(seed);
+        let a = probe.probe(p, &mut other, seed);
+        if a.signed_distance.abs() < first.signed_distance.abs() {
+            (first, *hint) = (a, other);
+        }
+    }
     let (mut best_h, mut best) = (0.0f32, first.signed_distance);
     let mut ans = first;
     let mut h = 0.0f32;
@@ -566,6 +627,9 @@ fn raise(
     }
     (first.signed_distance, best_h, best > -1e-3)
 }
+
+/// No seed (in [`Penetration::run`]'s per-vertex seed lists).
+const NO_SEED: u32 = u32::MAX;
 
 /// How much farther than the truth a probe's distance may be (m): a walk ends at a
 /// local minimum, so its answer bounds the distance from above, and the ball test of

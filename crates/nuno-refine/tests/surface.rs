@@ -502,3 +502,85 @@ fn cleared(pen: &Penetration, heights: &[f32]) -> (Vec<f32>, Vec<Vec3>) {
     }
     (h, offset)
 }
+
+/// Two body parts under a flat cloth, each seen only by walks that start on it: a plane
+/// 1 cm beneath the cloth (part 0) and a ball poking 5 mm through it (part 1, a limb
+/// pressed into the cloth). Coarse vertices left of `x = 0` seed part 0, the others part
+/// 1; `knows_parts` says whether [`BodyProbe::one_part`] tells them apart.
+struct SeededParts {
+    plane_point: Vec3,
+    up: Vec3,
+    ball: Ball,
+    seeds: Vec<u32>,
+    knows_parts: bool,
+}
+
+impl SeededParts {
+    fn part(&self, part: u32, p: Vec3) -> ProbeAnswer {
+        match part {
+            0 => ProbeAnswer { signed_distance: (p - self.plane_point).dot(&self.up), normal: self.up },
+            _ => {
+                let d = p - self.ball.center;
+                ProbeAnswer { signed_distance: d.norm() - self.ball.radius, normal: d.normalize() }
+            }
+        }
+    }
+}
+
+impl BodyProbe for SeededParts {
+    fn seed(&self, coarse_vertex: u32) -> u32 {
+        self.seeds[coarse_vertex as usize]
+    }
+    fn probe(&mut self, p: Vec3, hint: &mut ProbeHint, fresh: u32) -> ProbeAnswer {
+        // Walks from the hint's part and the seed's; the nearer answer, as the pipeline's
+        // probe classifies both ends.
+        let starts = [hint.vertex, fresh].into_iter().filter(|&v| v != u32::MAX);
+        let (part, answer) = starts
+            .map(|v| (v, self.part(v, p)))
+            .min_by(|a, b| a.1.signed_distance.abs().total_cmp(&b.1.signed_distance.abs()))
+            .expect("a start");
+        *hint = ProbeHint::at(part);
+        answer
+    }
+    fn one_part(&self, a: u32, b: u32) -> bool {
+        !self.knows_parts || a == b
+    }
+}
+
+#[test]
+fn a_patch_across_two_body_parts_is_probed_from_each_corner() {
+    // The ball pokes through the middle of a coarse quad whose corners are seeded half
+    // on each part: a point seeded on the plane reads 1 cm outside though it is inside
+    // the ball.
+    let (grid, tess, s, mid, up) = flat_cloth();
+    let seeds: Vec<u32> = grid.positions.iter().map(|p| u32::from(p.x >= -1e-6)).collect();
+    let ball = Ball { center: mid + Vec3::new(-0.05, 0.0, 0.05) - 0.095 * up, radius: 0.1, probes: 0, travel: 0.0 };
+    let mut deepest = Vec::new();
+    for (knows_parts, across) in [(false, true), (true, false), (true, true)] {
+        let params = PenetrationParams { probe_corners_across_parts: across, ..Default::default() };
+        let mut probe =
+            SeededParts { plane_point: mid - 0.01 * up, up, ball: Ball { ..ball }, seeds: seeds.clone(), knows_parts };
+        let dist: Vec<f32> = grid
+            .positions
+            .iter()
+            .map(|&p| probe.part(0, p).signed_distance.min(probe.part(1, p).signed_distance))
+            .collect();
+        let mut pen = Penetration::new(&tess);
+        let stats = pen.run(&tess, &s, &dist, &mut probe, &params).expect("runs");
+        println!("parts known {knows_parts}, probed across {across}: {stats:?}");
+        if knows_parts && across {
+            assert!(stats.triangles_across_parts > 0 && stats.corner_probes > 0, "{stats:?}");
+        } else {
+            assert_eq!((stats.triangles_across_parts, stats.corner_probes), (0, 0), "{stats:?}");
+        }
+        let worst = (0..tess.n_detail())
+            .map(|d| probe.part(1, s.positions[d] + pen.floor()[d] * s.normals[d]).signed_distance)
+            .fold(f32::INFINITY, f32::min);
+        deepest.push(worst);
+    }
+    println!("nearest to the ball at the floors (mm): {:?}", deepest.iter().map(|d| 1e3 * d).collect::<Vec<_>>());
+    assert!(deepest[0] < -1e-3, "seeded on the plane, points stay inside the ball: {deepest:?}");
+    assert_eq!(deepest[1], deepest[0], "turned off, as without parts: {deepest:?}");
+    let margin = PenetrationParams::default().margin_m;
+    assert!(deepest[2] > margin - 1e-4, "probed from each corner, every point clears the ball: {deepest:?}");
+}

@@ -388,6 +388,9 @@ pub struct Garment {
     /// with ([`ForearmContact::Sleeves`]); empty where every particle collides with
     /// the whole region.
     forearm_vertex: Vec<bool>,
+    /// Per body vertex, the body part of the joint that moves it most
+    /// ([`body_parts_of_joints`]).
+    part_vertex: Vec<u16>,
     /// Per particle, whether it passes the forearms (off the arms at rest); empty as
     /// `forearm_vertex`.
     passes_forearms: Vec<bool>,
@@ -790,6 +793,41 @@ fn arm_joints(skeleton: &nuno_body::Skeleton) -> (Vec<bool>, Vec<bool>) {
     (arm, forearm)
 }
 
+/// Per joint of `skeleton`, a label of the body part it moves: the joint itself or its
+/// nearest ancestor whose parent branches (has more than one child); a root counts with
+/// the child that has the most joints below it (the spine), as the pelvis does not
+/// fold against the back. On the CMU-named rigs: each leg (from its hip joint), the
+/// torso (the root, `LowerBack` and the spine), each arm (from its shoulder), the neck
+/// with the head, each thumb and finger chain. The surface stage probes patches whose
+/// corners rest on two parts from each corner ([`nuno_refine::BodyProbe::one_part`]).
+fn body_parts_of_joints(skeleton: &nuno_body::Skeleton) -> Vec<u16> {
+    let parents = skeleton.parents();
+    let mut part: Vec<u16> = (0..skeleton.len())
+        .map(|j| {
+            let mut a = j;
+            while let Some(p) = parents[a]
+                && skeleton.children(p).count() == 1
+            {
+                a = p;
+            }
+            a as u16
+        })
+        .collect();
+    // Joints below each joint; parents come before their children.
+    let mut below = vec![0usize; skeleton.len()];
+    for j in (0..skeleton.len()).rev() {
+        if let Some(p) = parents[j] {
+            below[p] += below[j] + 1;
+        }
+    }
+    for root in (0..skeleton.len()).filter(|&j| parents[j].is_none()) {
+        if let Some(c) = skeleton.children(root).max_by_key(|&c| below[c]) {
+            part[root] = part[c];
+        }
+    }
+    part
+}
+
 /// Braces for closure `pairs` on a cage: each end of a pair tied to the cage
 /// neighbours of the other end that are not themselves closure ends (the cloth behind
 /// that edge, off its line: inward, or along the hem at a corner), pairs `[a, b]` with
@@ -983,6 +1021,8 @@ fn build_garment(
     // Which particles pass the forearms (ForearmContact::Sleeves): those off the arms
     // at rest, where the region has forearms and cloth on them and off them.
     let (arm, forearm) = arm_joints(&body.skeleton);
+    let part = body_parts_of_joints(&body.skeleton);
+    let part_vertex: Vec<u16> = (0..body.skin.rest.n_vertices()).map(|v| part[strongest(v)]).collect();
     let mut forearm_vertex: Vec<bool> = (0..body.skin.rest.n_vertices()).map(|v| forearm[strongest(v)]).collect();
     let mut passes_forearms: Vec<bool> = at_rest.iter().map(|c| !arm[strongest(c.vertex as usize)]).collect();
     let region_has_forearms = surface.vertices().iter().any(|&v| forearm_vertex[v as usize]);
@@ -1096,6 +1136,7 @@ fn build_garment(
         inside_as_modelled,
         rest_fit,
         forearm_vertex,
+        part_vertex,
         passes_forearms,
         off_forearms,
         overstretched: false,
@@ -1238,6 +1279,7 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
             inside_test: params.cache.inside_test,
             body_travel_m: body_travel,
             grid: Some(g.cache.grid()),
+            body_parts: &g.part_vertex,
         };
         g.surface_report = ds.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;
     }
@@ -1503,6 +1545,26 @@ const PINCH_SLACK_M: f32 = 0.001;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn body_parts_are_limbs_and_the_torso() {
+        let body = crate::assets::default_body().expect("embedded body");
+        let skeleton = &body.skeleton;
+        let part = body_parts_of_joints(skeleton);
+        let of = |name: &str| part[skeleton.find(name).unwrap_or_else(|| panic!("{name}"))];
+        for limb in [
+            ["LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand"],
+            ["LHipJoint", "LeftUpLeg", "LeftLeg", "LeftFoot"],
+            ["Hips", "LowerBack", "Spine", "Spine1"],
+            ["RightShoulder", "RightArm", "RightForeArm", "RightHand"],
+        ] {
+            assert!(limb.iter().all(|&j| of(j) == of(limb[0])), "{limb:?} is one part");
+        }
+        let distinct = [of("LeftArm"), of("RightArm"), of("LeftUpLeg"), of("RightUpLeg"), of("Spine"), of("Head")];
+        for (i, a) in distinct.iter().enumerate() {
+            assert!(!distinct[i + 1..].contains(a), "parts {distinct:?}");
+        }
+    }
 
     #[test]
     fn a_pinched_particle_goes_halfway_between_facing_surfaces() {

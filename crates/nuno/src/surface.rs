@@ -84,6 +84,11 @@ pub struct BodyContext<'a> {
     /// positions from this frame or the frame's start), for the probes' second opinion
     /// (before a push, and on wrinkles over 4 mm found outside); `None` for none.
     pub grid: Option<&'a VertexGrid>,
+    /// Per body vertex, a label of the body part it is on (a limb, the torso: vertices
+    /// with the same label are on one part); empty where unknown (every patch is then
+    /// probed from one seed per point, see
+    /// [`nuno_refine::PenetrationParams::probe_corners_across_parts`]).
+    pub body_parts: &'a [u16],
 }
 
 /// How far from a point the second opinion looks for its nearest body vertex, and for
@@ -132,6 +137,14 @@ impl BodyProbe for WalkProbe<'_> {
 
     fn body_travel_m(&self) -> f32 {
         self.body.body_travel_m
+    }
+
+    fn one_part(&self, a: u32, b: u32) -> bool {
+        let parts = self.body.body_parts;
+        match (parts.get(a as usize), parts.get(b as usize)) {
+            (Some(x), Some(y)) => x == y,
+            _ => true,
+        }
     }
 
     fn second_opinion(&mut self, p: Vec3) -> Option<ProbeAnswer> {
@@ -406,6 +419,7 @@ mod tests {
             inside_test: InsideTest::PseudoNormal,
             body_travel_m: f32::INFINITY,
             grid: Some(&grid),
+            body_parts: &[],
         };
         let mut probe = WalkProbe { body, normals: &normals, other_of_seed: &[] };
         let answer = probe.second_opinion(p).expect("the grid holds the body");
