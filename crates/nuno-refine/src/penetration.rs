@@ -119,7 +119,9 @@ pub struct PenetrationParams {
     /// ([`BodyProbe::one_part`]: an armpit patch with corners on the arm and on the
     /// torso, a crotch patch on both legs), each detail point is probed from a corner's
     /// seed on every part and the nearest answer kept (true, the default), or only from
-    /// the seed of the corner nearest to it in the patch (false).
+    /// the seed of the corner nearest to it in the patch (false). The final check
+    /// ([`Penetration::clear`]) then probes such a point found outside from each corner
+    /// at any height, not only on wrinkles over 4 mm.
     ///
     /// A walk from one part's seed ends on that part, and a point inside the other part
     /// reads outside: it is not raised, and a wrinkle on it passes the clearance's ball
@@ -128,7 +130,9 @@ pub struct PenetrationParams {
     /// (deepest 18.3 → 11.5 mm); in 05_06 the long skirt 0.090 → 0.056%, the pants
     /// 0.153 → 0.100%, the blouse 0.105 → 0.078%; the walking skirt and pants had none
     /// either way. Cost: detail collision +14% on the embedded skirt (`table1`, 2.35 →
-    /// 2.67 ms), +6% on the walking pants and blouse (16.8 → 17.8 ms a frame). Every
+    /// 2.67 ms), +6% on the walking pants and blouse (16.8 → 17.8 ms a frame). The
+    /// final check's part: the walking blouse 0.032 → 0.028% more (the dance within
+    /// 0.002 points), at no measurable cost. Every
     /// patch probed from every corner left fewer deep points on the walking blouse (228
     /// samples against 336; 683 without) for 15 times the extra time (`table1`: 7.2 ms).
     pub probe_corners_across_parts: bool,
@@ -303,8 +307,7 @@ impl Penetration {
             }
             stats.triangles_touching += 1;
             let seeds = tri.map(|c| probe.seed(c));
-            let across = params.probe_corners_across_parts
-                && !(probe.one_part(seeds[0], seeds[1]) && probe.one_part(seeds[0], seeds[2]));
+            let across = params.probe_corners_across_parts && across_parts(probe, *tri);
             stats.triangles_across_parts += usize::from(across);
             let grid = tess.triangle_grid(t);
             self.touch.fill(false);
@@ -398,7 +401,9 @@ impl Penetration {
     /// walk ends at a local minimum), so heights over 4 mm need 1 cm more, and there a
     /// probe that finds the point outside is repeated from each corner of its patch,
     /// then asked for [`BodyProbe::second_opinion`] (unless
-    /// [`PenetrationParams::second_opinion_on_tall_wrinkles`] is off). The rest are probed.
+    /// [`PenetrationParams::second_opinion_on_tall_wrinkles`] is off). On a patch across
+    /// two body parts the corners are tried at any height
+    /// ([`PenetrationParams::probe_corners_across_parts`]). The rest are probed.
     ///
     /// The second opinion there is for a wrinkle that rises towards another body part
     /// than its patch rests on: on the pants in CMU 02_01 a wrinkle 9 mm high on a leg
@@ -453,7 +458,10 @@ impl Penetration {
             // From its hint; where that finds a wrinkle over SLACK_FROM_M outside, also
             // from each corner of its patch, keeping the nearest answer: a single walk's
             // local minimum is what let these wrinkles through the ball test.
-            let corners = if h > SLACK_FROM_M { patch } else { None };
+            // On a patch across two body parts, at any height
+            // ([`PenetrationParams::probe_corners_across_parts`]).
+            let across = params.probe_corners_across_parts && patch.is_some_and(|tri| across_parts(probe, tri));
+            let corners = if h > SLACK_FROM_M || across { patch } else { None };
             let mut second_opinions = 0;
             let mut probe_at = |q: Vec3, hint: &mut ProbeHint| {
                 let mut best = probe.probe(q, hint, hint.vertex);
@@ -626,6 +634,13 @@ fn raise(
         }
     }
     (first.signed_distance, best_h, best > -1e-3)
+}
+
+/// Whether the probe seeds the corners of coarse triangle `tri` on different body
+/// parts ([`BodyProbe::one_part`]).
+fn across_parts(probe: &dyn BodyProbe, tri: [u32; 3]) -> bool {
+    let s = tri.map(|c| probe.seed(c));
+    !(probe.one_part(s[0], s[1]) && probe.one_part(s[0], s[2]))
 }
 
 /// No seed (in [`Penetration::run`]'s per-vertex seed lists).

@@ -584,3 +584,41 @@ fn a_patch_across_two_body_parts_is_probed_from_each_corner() {
     let margin = PenetrationParams::default().margin_m;
     assert!(deepest[2] > margin - 1e-4, "probed from each corner, every point clears the ball: {deepest:?}");
 }
+
+#[test]
+fn a_low_wrinkle_across_two_body_parts_is_checked_from_each_corner() {
+    // The plane (part 0) 2.5 mm under the cloth, a ball (part 1) 3 mm over it above
+    // the patch seeded on both; wrinkles 3.9 mm high, under the 4 mm from which the
+    // final check tries every corner anyway. A point seeded on the plane reads it
+    // nearest, and its wrinkle, 0.9 mm inside the ball, reads 6.4 mm outside the plane.
+    let (grid, tess, s, mid, up) = flat_cloth();
+    let seeds: Vec<u32> = grid.positions.iter().map(|p| u32::from(p.x >= -1e-6)).collect();
+    // A ball of 1 m: the wrinkles enter it within 3 cm of the patch's middle.
+    let center = mid + Vec3::new(-0.05, 0.0, 0.05) + (1.0 + 0.003) * up;
+    let heights = vec![0.0039f32; tess.n_detail()];
+    let mut deepest = Vec::new();
+    for across in [false, true] {
+        let params = PenetrationParams { probe_corners_across_parts: across, ..Default::default() };
+        let ball = Ball { center, radius: 1.0, probes: 0, travel: 0.0 };
+        let mut probe =
+            SeededParts { plane_point: mid - 0.0025 * up, up, ball, seeds: seeds.clone(), knows_parts: true };
+        let dist: Vec<f32> = grid.positions.iter().map(|&p| probe.part(0, p).signed_distance).collect();
+        let mut pen = Penetration::new(&tess);
+        pen.run(&tess, &s, &dist, &mut probe, &params).expect("runs");
+        let stats = pen.clear(&tess, &s, &heights, &mut probe, &params).expect("clears");
+        println!("probed across {across}: {stats:?}");
+        let (h, offset) = cleared(&pen, &heights);
+        let worst = (0..tess.n_detail())
+            .map(|d| probe.part(1, s.positions[d] + h[d] * s.normals[d] + offset[d]).signed_distance)
+            .fold(f32::INFINITY, f32::min);
+        deepest.push(worst);
+    }
+    println!(
+        "nearest to the ball after the final check (mm): {:?}",
+        deepest.iter().map(|d| 1e3 * d).collect::<Vec<_>>()
+    );
+    assert!(deepest[0] < -5e-4, "from the plane's seed alone, a wrinkle stays in the ball: {deepest:?}");
+    // (Wrinkles off that patch, never inside, may stay closer to the ball than the margin
+    // a lowered one ends at.)
+    assert!(deepest[1] > 0.0, "from each corner, every wrinkle is lowered out of it: {deepest:?}");
+}
