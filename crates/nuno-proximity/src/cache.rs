@@ -1,10 +1,23 @@
-use crate::{BodySurface, BodyView, Oracle, ProximityError, Vec3, VertexGrid};
+use crate::{BodySurface, BodyView, OTHER_PART_APART_M, Oracle, ProximityError, Vec3, VertexGrid};
 use nuno_mesh::Adjacency;
 use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 
 /// A bound on body edge lengths near a point, for skipping far alternates (m): the
 /// default body's longest edges near the joints are ~4 cm when skinned.
 const ALTERNATE_EDGE_M: f32 = 0.05;
+
+/// A vertex on another labelled body part counts as another part however near when
+/// its surface faces the point's nearest vertex's: their pseudo-normals more than 135°
+/// apart (the cosine), as a cuff's forearm faces the hip it lies against. Touching
+/// parts whose surfaces run on into each other (a thigh into the pelvis, the legs at
+/// the crotch) do not face. Without the labels, the hip within 3 cm of the forearm
+/// (`OTHER_PART_APART_M`) is no other part, and the cuff between them read 4 mm outside
+/// the forearm while 2–3 mm inside the hip. Measured over 21 runs of the blouse on CMU
+/// 02_01 (the clip started 0.05 ms apart, coarse): deepest particle median 3.64 →
+/// 2.26 mm, worst 14.4 → 4.0 mm, frames deeper than 2 mm 65 → 22 in all; the pants'
+/// 21 runs the same to the digit. 110° and 148° (cosines −0.5, −0.85) measured the
+/// same within a frame.
+const FACING_PART_COS: f32 = -0.7;
 
 /// The largest [`CacheParams::other_part_within_m`] (m): a limb's width. The grid
 /// query's cost grows with the cube of its reach; a larger setting is taken as this.
@@ -58,7 +71,9 @@ pub struct CacheParams {
     pub exact_within_m: f32,
     /// Points outside within [`CacheParams::exact_within_m`] also keep a third
     /// hypothesis: the nearest vertex of another body part (more than 3 cm from the
-    /// nearest vertex) within this distance (m), found in the same grid on a rotating
+    /// nearest vertex, or, where the body's parts are labelled
+    /// ([`NearestCache::set_body_parts`]), on another part facing it) within this
+    /// distance (m), found in the same grid on a rotating
     /// share of the refreshes and walked on every track. Default 0.04: what a thigh
     /// sweeps in a frame of a stride (1–2 cm) and the collision margin. Where one part
     /// sweeps over cloth resting on another within a frame (the thighs at the crotch,
@@ -158,6 +173,9 @@ pub struct NearestCache {
     /// Per point, a vertex on another body part near it (`u32::MAX`: none), walked on
     /// every track as a third hypothesis ([`CacheParams::other_part_within_m`]).
     other: Vec<u32>,
+    /// Per body vertex, a label of its body part ([`NearestCache::set_body_parts`]);
+    /// empty for none.
+    parts: Vec<u16>,
     /// Per point, a triangle beyond its nearest vertex's one-ring that was nearer to
     /// it at the last refresh (`u32::MAX`: none).
     hint: Vec<u32>,
@@ -187,6 +205,7 @@ impl NearestCache {
             nearest: vec![0; n_points],
             alternate: vec![0; n_points],
             other: vec![u32::MAX; n_points],
+            parts: Vec::new(),
             hint: vec![u32::MAX; n_points],
             last_triangle: vec![u32::MAX; n_points],
             inside: vec![false; n_points],
@@ -226,6 +245,13 @@ impl NearestCache {
         }
         self.point_neighbors = neighbors;
         Ok(())
+    }
+
+    /// Labels each body vertex with its body part (vertices with the same label are on
+    /// one part; a limb, the torso), for the third hypothesis: a vertex on another part
+    /// whose surface faces the point's nearest counts as another part however near.
+    pub fn set_body_parts(&mut self, parts: Vec<u16>) {
+        self.parts = parts;
     }
 
     /// The parameters.
@@ -446,13 +472,30 @@ impl NearestCache {
 
     /// Point `i`'s third hypothesis ([`CacheParams::other_part_within_m`]): the grid's
     /// nearest vertex more than [`crate::OTHER_PART_APART_M`] from the point's nearest vertex,
-    /// walked downhill towards the point; its end, unless the walk came back to the
-    /// nearest vertex (the same part). One found before is kept until its walk meets
+    /// or, with body parts labelled ([`NearestCache::set_body_parts`]), on another part
+    /// and facing the nearest vertex's surface ([`FACING_PART_COS`]), walked downhill
+    /// towards the point; its end, unless the walk came back to the nearest vertex (the
+    /// same part). One found before is kept until its walk meets
     /// another hypothesis ([`NearestCache::track`]).
     fn other_part(&mut self, surface: &BodySurface, view: &BodyView<'_>, i: usize, p: Vec3) {
         let v = self.nearest[i];
         let reach = self.params.other_part_within_m.min(MAX_OTHER_PART_M);
-        let Some((w, _)) = self.grid.nearest_part_away(p, reach * reach, view.position(v)) else {
+        let at = view.position(v);
+        let found = match self.parts.get(v as usize) {
+            // Also a vertex of another labelled part facing this one, however near.
+            Some(&part) => {
+                let apart2 = OTHER_PART_APART_M * OTHER_PART_APART_M;
+                let nv = view.vertex_pseudo_normal(surface, v);
+                let parts = &self.parts;
+                self.grid.nearest_within_where(p, reach * reach, |w, q| {
+                    (q - at).norm_squared() > apart2
+                        || (parts.get(w as usize).is_some_and(|&pw| pw != part)
+                            && view.vertex_pseudo_normal(surface, w).dot(&nv) < FACING_PART_COS)
+                })
+            }
+            None => self.grid.nearest_part_away(p, reach * reach, at),
+        };
+        let Some((w, _)) = found else {
             return;
         };
         let (end, _) = self.counted_walk(surface, view, p, w);

@@ -354,3 +354,49 @@ fn a_point_keeps_the_part_its_walks_lost() {
     let truth = oracle.query(p);
     assert!(truth.inside && (truth.distance - depth_in_a).abs() < 5e-4, "the point ends 3 mm inside A: {truth:?}");
 }
+
+#[test]
+fn a_facing_part_nearer_than_three_centimetres_is_another_part_where_parts_are_labelled() {
+    // A cuff between a forearm and the hip it lies against: the point rests 5 mm off
+    // ball A, ball B faces it 1.5 cm away (its nearest vertex 2 cm from A's, too near
+    // to count as another part by distance), then closes in over the substeps until
+    // the point is 3 mm inside it.
+    let ball = |x: f32| uv_sphere(Vec3::new(x, 0.0, 0.0), 0.08, 48, 24);
+    let a = ball(-0.1);
+    let n_a = a.positions.len();
+    let parts_at = |bx: f32| PolyMesh::joined(&[a.clone(), ball(bx)]);
+    let start = parts_at(0.08);
+    let surface = BodySurface::new(&start).expect("two closed balls");
+    let labels: Vec<u16> = (0..start.positions.len()).map(|v| u16::from(v >= n_a)).collect();
+    let points = [Vec3::new(-0.015, 0.0, 0.0)];
+    for labelled in [false, true] {
+        // (A reach of 2 cm: by distance alone, B's vertices within it are all within
+        // 3 cm of A's nearest vertex.)
+        let params = CacheParams { refresh_period: 1, other_part_within_m: 0.02, ..Default::default() };
+        let mut cache = NearestCache::new(points.len(), params);
+        if labelled {
+            cache.set_body_parts(labels.clone());
+        }
+        let mut oracle = Oracle::new(&surface, &start.positions).expect("oracle");
+        let view = BodyView::still(&start.positions);
+        cache.update(&surface, &view, &points, &mut oracle, 0);
+        cache.refresh(&surface, &view, &points);
+        assert!((cache.nearest()[0] as usize) < n_a, "ball A is nearer at the refresh");
+        let other = cache.other_parts()[0];
+        if labelled {
+            assert!(other != u32::MAX && other as usize >= n_a, "ball B is the other part: {other}");
+        } else {
+            assert_eq!(other, u32::MAX, "B is within 3 cm: no other part without labels");
+        }
+        let mut c = cache.track(&surface, &view, 0, points[0]);
+        let mut end = start.positions.clone();
+        for k in 1..=8 {
+            end = parts_at(0.08 - 0.018 * k as f32 / 8.0).positions;
+            c = cache.track(&surface, &BodyView::still(&end), 0, points[0]);
+        }
+        oracle.refit(&end);
+        let truth = oracle.query(points[0]);
+        assert!(truth.inside && (truth.distance - 0.003).abs() < 1e-3, "{truth:?}");
+        assert_eq!(c.inside, labelled, "labelled {labelled}: {c:?}");
+    }
+}

@@ -1014,15 +1014,16 @@ fn build_garment(
     model.tie(&x0, &braces).map_err(coarse_err)?;
 
     // Anchors at rest (for following) and attachments.
-    let cache = cache_at_rest(&surface, view, &x0, &mut oracle, &cage_topology, params)?;
+    let mut cache = cache_at_rest(&surface, view, &x0, &mut oracle, &cage_topology, params)?;
+    let part = body_parts_of_joints(&body.skeleton);
+    let part_vertex: Vec<u16> = (0..body.skin.rest.n_vertices()).map(|v| part[strongest(v)]).collect();
+    cache.set_body_parts(part_vertex.clone());
     let at_rest: Vec<nuno_proximity::Contact> = (0..n).map(|i| cache.query(&surface, view, i, x0[i])).collect();
     let anchors: Vec<Anchor> =
         at_rest.iter().zip(&x0).map(|(c, &x)| Anchor::record(&surface, view, c.triangle, c.bary, x)).collect();
     // Which particles pass the forearms (ForearmContact::Sleeves): those off the arms
     // at rest, where the region has forearms and cloth on them and off them.
     let (arm, forearm) = arm_joints(&body.skeleton);
-    let part = body_parts_of_joints(&body.skeleton);
-    let part_vertex: Vec<u16> = (0..body.skin.rest.n_vertices()).map(|v| part[strongest(v)]).collect();
     let mut forearm_vertex: Vec<bool> = (0..body.skin.rest.n_vertices()).map(|v| forearm[strongest(v)]).collect();
     let mut passes_forearms: Vec<bool> = at_rest.iter().map(|c| !arm[strongest(c.vertex as usize)]).collect();
     let region_has_forearms = surface.vertices().iter().any(|&v| forearm_vertex[v as usize]);
@@ -1031,7 +1032,8 @@ fn build_garment(
             let rest_keep: Vec<bool> = keep.iter().zip(&forearm_vertex).map(|(&k, &f)| k && !f).collect();
             let surface = whole.region(&rest_keep, &body.skin.rest.positions)?;
             let mut oracle = Oracle::new(&surface, view.current)?;
-            let cache = cache_at_rest(&surface, view, &x0, &mut oracle, &cage_topology, params)?;
+            let mut cache = cache_at_rest(&surface, view, &x0, &mut oracle, &cage_topology, params)?;
+            cache.set_body_parts(part_vertex.clone());
             Some(OffForearms { surface, cache, oracle })
         } else {
             forearm_vertex = Vec::new();

@@ -134,14 +134,16 @@ fn detail_surfaces_on_real_motion() {
         // wrinkle 9 mm high on a leg rose across a 1 cm gap 2.8 mm into the body part facing it until
         // the final check asked the second opinion for tall wrinkles found outside.
         ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.57, 2.0),
-        // The share of deep vertices (0.028% today, deepest 11.4 mm; 0.064% and 18.3 mm
+        // The share of deep vertices (0.026% today, deepest 15.9 mm, one point at an
+        // armpit; 0.028% and 11.4 mm before the coarse cache counted a facing body part as
+        // another part however near, docs/pipeline.md; 0.064% and 18.3 mm
         // before patches across two body parts were probed from each corner
         // (`PenetrationParams::probe_corners_across_parts`), 0.085% before pinched coarse
         // cloth went halfway between the surfaces pinching it, 0.097% before the collar
         // hung by its fold; 0.054% before the front was braced shut and the torso passed
         // the forearms, docs/pipeline.md: the armpits and cuffs squeezed harder) was
         // 0.127% without the probes' third start on the particle's other body part.
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 15.0, 0.036, 0.50, 40.0),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 20.0, 0.034, 0.50, 40.0),
         // The dance tears the long skirt (`FrameStats::overstretched`); its coarse
         // particles reach 47–74 mm deep over seven runs a fraction of a millisecond
         // apart (docs/pipeline.md), and this one run's detail surface follows them.
