@@ -262,11 +262,7 @@ fn a_part_that_sweeps_over_the_point_within_a_frame_is_tracked() {
     // Two balls, like thighs: the point rests 5 mm off ball A; ball B is 3 cm away at
     // the frame's refresh, then sweeps in over the substeps until the point is 3 mm
     // inside it (B's surface nearer than A's). Walks from A's vertices cannot reach B.
-    let ball = |x: f32| uv_sphere(Vec3::new(x, 0.0, 0.0), 0.08, 48, 24);
-    let a = ball(-0.1);
-    let n_a = a.positions.len();
-    let legs_at = |bx: f32| PolyMesh::joined(&[a.clone(), ball(bx)]);
-    let start = legs_at(0.095);
+    let (start, n_a) = two_balls(0.095);
     let surface = BodySurface::new(&start).expect("two closed balls");
     let points = [Vec3::new(-0.015, 0.0, 0.0)];
     for other_part_within_m in [0.0, CacheParams::default().other_part_within_m] {
@@ -279,15 +275,7 @@ fn a_part_that_sweeps_over_the_point_within_a_frame_is_tracked() {
         assert!((cache.nearest()[0] as usize) < n_a, "ball A is nearer at the refresh");
         // Eight substeps: B's centre 0.095 → 0.062 m (its surface from 3 cm beyond the
         // point to 3 mm past it).
-        let mut c = cache.track(&surface, &view, 0, points[0]);
-        let mut end = start.positions.clone();
-        for k in 1..=8 {
-            end = legs_at(0.095 - 0.033 * k as f32 / 8.0).positions;
-            c = cache.track(&surface, &BodyView::still(&end), 0, points[0]);
-        }
-        oracle.refit(&end);
-        let truth = oracle.query(points[0]);
-        assert!(truth.inside && (truth.distance - 0.003).abs() < 1e-3, "{truth:?}");
+        let (c, truth) = close_in(&mut cache, &surface, &mut oracle, [0.095, 0.062], points[0]);
         if other_part_within_m == 0.0 {
             assert!(!c.inside, "without the third hypothesis the walks stay on ball A: {c:?}");
         } else {
@@ -361,11 +349,7 @@ fn a_facing_part_nearer_than_three_centimetres_is_another_part_where_parts_are_l
     // ball A, ball B faces it 1.5 cm away (its nearest vertex 2 cm from A's, too near
     // to count as another part by distance), then closes in over the substeps until
     // the point is 3 mm inside it.
-    let ball = |x: f32| uv_sphere(Vec3::new(x, 0.0, 0.0), 0.08, 48, 24);
-    let a = ball(-0.1);
-    let n_a = a.positions.len();
-    let parts_at = |bx: f32| PolyMesh::joined(&[a.clone(), ball(bx)]);
-    let start = parts_at(0.08);
+    let (start, n_a) = two_balls(0.08);
     let surface = BodySurface::new(&start).expect("two closed balls");
     let labels: Vec<u16> = (0..start.positions.len()).map(|v| u16::from(v >= n_a)).collect();
     let points = [Vec3::new(-0.015, 0.0, 0.0)];
@@ -388,15 +372,38 @@ fn a_facing_part_nearer_than_three_centimetres_is_another_part_where_parts_are_l
         } else {
             assert_eq!(other, u32::MAX, "B is within 3 cm: no other part without labels");
         }
-        let mut c = cache.track(&surface, &view, 0, points[0]);
-        let mut end = start.positions.clone();
-        for k in 1..=8 {
-            end = parts_at(0.08 - 0.018 * k as f32 / 8.0).positions;
-            c = cache.track(&surface, &BodyView::still(&end), 0, points[0]);
-        }
-        oracle.refit(&end);
-        let truth = oracle.query(points[0]);
-        assert!(truth.inside && (truth.distance - 0.003).abs() < 1e-3, "{truth:?}");
+        let (c, _) = close_in(&mut cache, &surface, &mut oracle, [0.08, 0.062], points[0]);
         assert_eq!(c.inside, labelled, "labelled {labelled}: {c:?}");
     }
+}
+
+/// Two balls of 8 cm, like two thighs or a forearm and a hip: A centred at x = −0.1 m,
+/// B at `bx`; the joined mesh and A's vertex count (B's vertices follow A's).
+fn two_balls(bx: f32) -> (PolyMesh, usize) {
+    let ball = |x: f32| uv_sphere(Vec3::new(x, 0.0, 0.0), 0.08, 48, 24);
+    let a = ball(-0.1);
+    let n_a = a.positions.len();
+    (PolyMesh::joined(&[a, ball(bx)]), n_a)
+}
+
+/// Point 0 of `cache` at `p`, tracked over eight substeps while ball B of [`two_balls`]
+/// moves from `bx[0]` to `bx[1]` (the first track at the start), until it is 3 mm inside
+/// B: the last contact, and the exact answer there.
+fn close_in(
+    cache: &mut NearestCache,
+    surface: &BodySurface,
+    oracle: &mut Oracle,
+    bx: [f32; 2],
+    p: Vec3,
+) -> (nuno_proximity::Contact, nuno_proximity::OracleAnswer) {
+    let mut end = two_balls(bx[0]).0.positions;
+    let mut c = cache.track(surface, &BodyView::still(&end), 0, p);
+    for k in 1..=8 {
+        end = two_balls(bx[0] + (bx[1] - bx[0]) * k as f32 / 8.0).0.positions;
+        c = cache.track(surface, &BodyView::still(&end), 0, p);
+    }
+    oracle.refit(&end);
+    let truth = oracle.query(p);
+    assert!(truth.inside && (truth.distance - 0.003).abs() < 1e-3, "3 mm inside B: {truth:?}");
+    (c, truth)
 }
