@@ -125,12 +125,13 @@ pub struct PenetrationParams {
     ///
     /// A walk from one part's seed ends on that part, and a point inside the other part
     /// reads outside: it is not raised, and a wrinkle on it passes the clearance's ball
-    /// test. Measured on `crates/nuno/tests/surface_real.rs` (checked detail vertices
-    /// deeper than 2 mm, false → true): the blouse in CMU 02_01 0.064 → 0.032%
-    /// (deepest 18.3 → 11.5 mm); in 05_06 the long skirt 0.090 → 0.056%, the pants
-    /// 0.153 → 0.100%, the blouse 0.105 → 0.078%; the walking skirt and pants had none
-    /// either way. Cost: detail collision +14% on the embedded skirt (`table1`, 2.35 →
-    /// 2.67 ms), +6% on the walking pants and blouse (16.8 → 17.8 ms a frame). The
+    /// test. Measured on `crates/nuno/tests/surface_real.rs` (2026-12-18, before the
+    /// coarse cache's facing parts; checked detail vertices deeper than 2 mm, false →
+    /// true): the blouse in CMU 02_01 0.064 → 0.032% (deepest 18.3 → 11.5 mm); in 05_06
+    /// the long skirt 0.090 → 0.056%, the pants 0.153 → 0.100%, the blouse 0.105 →
+    /// 0.078%; the walking skirt and pants had none either way. Cost: detail collision
+    /// +13% on the embedded skirt (`table1`, median of five: 2.34 → 2.64 ms), +6% on the
+    /// walking pants and blouse (16.8 → 17.8 ms a frame). The
     /// final check's part: the walking blouse 0.032 → 0.028% more (the dance within
     /// 0.002 points), at no measurable cost. Every
     /// patch probed from every corner left fewer deep points on the walking blouse (228
@@ -307,7 +308,7 @@ impl Penetration {
             }
             stats.triangles_touching += 1;
             let seeds = tri.map(|c| probe.seed(c));
-            let across = params.probe_corners_across_parts && across_parts(probe, *tri);
+            let across = params.probe_corners_across_parts && across_parts(probe, seeds);
             stats.triangles_across_parts += usize::from(across);
             let grid = tess.triangle_grid(t);
             self.touch.fill(false);
@@ -460,7 +461,8 @@ impl Penetration {
             // local minimum is what let these wrinkles through the ball test.
             // On a patch across two body parts, at any height
             // ([`PenetrationParams::probe_corners_across_parts`]).
-            let across = params.probe_corners_across_parts && patch.is_some_and(|tri| across_parts(probe, tri));
+            let across = params.probe_corners_across_parts
+                && patch.is_some_and(|tri| across_parts(probe, tri.map(|c| probe.seed(c))));
             let corners = if h > SLACK_FROM_M || across { patch } else { None };
             let mut second_opinions = 0;
             let mut probe_at = |q: Vec3, hint: &mut ProbeHint| {
@@ -636,11 +638,10 @@ fn raise(
     (first.signed_distance, best_h, best > -1e-3)
 }
 
-/// Whether the probe seeds the corners of coarse triangle `tri` on different body
-/// parts ([`BodyProbe::one_part`]).
-fn across_parts(probe: &dyn BodyProbe, tri: [u32; 3]) -> bool {
-    let s = tri.map(|c| probe.seed(c));
-    !(probe.one_part(s[0], s[1]) && probe.one_part(s[0], s[2]))
+/// Whether a coarse triangle's corner `seeds` ([`BodyProbe::seed`]) lie on different
+/// body parts ([`BodyProbe::one_part`]).
+fn across_parts(probe: &dyn BodyProbe, seeds: [u32; 3]) -> bool {
+    !(probe.one_part(seeds[0], seeds[1]) && probe.one_part(seeds[0], seeds[2]))
 }
 
 /// No seed (in [`Penetration::run`]'s per-vertex seed lists).

@@ -798,8 +798,10 @@ fn arm_joints(skeleton: &nuno_body::Skeleton) -> (Vec<bool>, Vec<bool>) {
 /// the child that has the most joints below it (the spine), as the pelvis does not
 /// fold against the back. On the CMU-named rigs: each leg (from its hip joint), the
 /// torso (the root, `LowerBack` and the spine), each arm (from its shoulder), the neck
-/// with the head, each thumb and finger chain. The surface stage probes patches whose
-/// corners rest on two parts from each corner ([`nuno_refine::BodyProbe::one_part`]).
+/// with the head, each thumb and finger chain. The cache counts a facing vertex of
+/// another part as another part however near (`NearestCache::set_body_parts`), and the
+/// surface stage probes patches whose corners rest on two parts from each part
+/// ([`nuno_refine::BodyProbe::one_part`]).
 fn body_parts_of_joints(skeleton: &nuno_body::Skeleton) -> Vec<u16> {
     let parents = skeleton.parents();
     let mut part: Vec<u16> = (0..skeleton.len())
@@ -810,7 +812,8 @@ fn body_parts_of_joints(skeleton: &nuno_body::Skeleton) -> Vec<u16> {
             {
                 a = p;
             }
-            a as u16
+            // (A rig of more than 65,535 joints shares the last label.)
+            u16::try_from(a).unwrap_or(u16::MAX)
         })
         .collect();
     // Joints below each joint; parents come before their children.
