@@ -1,6 +1,7 @@
 use crate::{BodySurface, BodyView, OTHER_PART_APART_M, Oracle, ProximityError, Vec3, VertexGrid};
 use nuno_mesh::Adjacency;
 use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
+use std::sync::Arc;
 
 /// A bound on body edge lengths near a point, for skipping far alternates (m): the
 /// default body's longest edges near the joints are ~4 cm when skinned.
@@ -175,7 +176,7 @@ pub struct NearestCache {
     other: Vec<u32>,
     /// Per body vertex, a label of its body part ([`NearestCache::set_body_parts`]);
     /// empty for none.
-    parts: Vec<u16>,
+    parts: Arc<[u16]>,
     /// Per point, a triangle beyond its nearest vertex's one-ring that was nearer to
     /// it at the last refresh (`u32::MAX`: none).
     hint: Vec<u32>,
@@ -205,7 +206,7 @@ impl NearestCache {
             nearest: vec![0; n_points],
             alternate: vec![0; n_points],
             other: vec![u32::MAX; n_points],
-            parts: Vec::new(),
+            parts: Arc::from([]),
             hint: vec![u32::MAX; n_points],
             last_triangle: vec![u32::MAX; n_points],
             inside: vec![false; n_points],
@@ -250,7 +251,8 @@ impl NearestCache {
     /// Labels each body vertex with its body part (vertices with the same label are on
     /// one part; a limb, the torso), for the third hypothesis: a vertex on another part
     /// whose surface faces the point's nearest counts as another part however near.
-    pub fn set_body_parts(&mut self, parts: Vec<u16>) {
+    /// Shared: the labels are the body's, one table for every cache on it.
+    pub fn set_body_parts(&mut self, parts: Arc<[u16]>) {
         self.parts = parts;
     }
 

@@ -359,7 +359,7 @@ fn a_facing_part_nearer_than_three_centimetres_is_another_part_where_parts_are_l
         let params = CacheParams { refresh_period: 1, other_part_within_m: 0.02, ..Default::default() };
         let mut cache = NearestCache::new(points.len(), params);
         if labelled {
-            cache.set_body_parts(labels.clone());
+            cache.set_body_parts(labels.clone().into());
         }
         let mut oracle = Oracle::new(&surface, &start.positions).expect("oracle");
         let view = BodyView::still(&start.positions);

@@ -1,5 +1,7 @@
 //! The try-on pipeline: a body driven by motion, garments simulated on it.
 
+use std::sync::Arc;
+
 use nalgebra::UnitQuaternion;
 use nuno_body::motion::{Clip, Playback};
 use nuno_body::retarget::{RetargetOptions, Retargeter};
@@ -389,8 +391,8 @@ pub struct Garment {
     /// the whole region.
     forearm_vertex: Vec<bool>,
     /// Per body vertex, the body part of the joint that moves it most
-    /// ([`body_parts_of_joints`]).
-    part_vertex: Vec<u16>,
+    /// ([`body_part_of_vertices`]), shared by the scene's garments and caches.
+    part_vertex: Arc<[u16]>,
     /// Per particle, whether it passes the forearms (off the arms at rest); empty as
     /// `forearm_vertex`.
     passes_forearms: Vec<bool>,
@@ -542,9 +544,10 @@ impl Scene {
             _ => None,
         };
         let view = BodyView::still(&rest_positions);
+        let body_parts = body_part_of_vertices(&body);
         let mut built = Vec::new();
         for spec in garments {
-            built.push(build_garment(spec, &body, &surface, &view, &mut oracle, &params)?);
+            built.push(build_garment(spec, &body, &surface, &view, &mut oracle, &params, &body_parts)?);
         }
         let rest_pose = body.skeleton.rest_pose();
         Ok(Scene {
@@ -793,6 +796,19 @@ fn arm_joints(skeleton: &nuno_body::Skeleton) -> (Vec<bool>, Vec<bool>) {
     (arm, forearm)
 }
 
+/// The joint that moves body vertex `v` most (its largest skinning weight).
+fn strongest_joint(body: &Body, v: usize) -> usize {
+    let (j, w) = (body.skin.joints[v], body.skin.weights[v]);
+    (0..4).max_by(|&a, &b| w[a].total_cmp(&w[b])).map_or(0, |k| j[k] as usize)
+}
+
+/// Per body vertex, the body part of the joint that moves it most
+/// ([`body_parts_of_joints`]).
+fn body_part_of_vertices(body: &Body) -> Arc<[u16]> {
+    let part = body_parts_of_joints(&body.skeleton);
+    (0..body.skin.rest.n_vertices()).map(|v| part[strongest_joint(body, v)]).collect()
+}
+
 /// Per joint of `skeleton`, a label of the body part it moves: the joint itself or its
 /// nearest ancestor whose parent branches (has more than one child); a root counts with
 /// the child that has the most joints below it (the spine), as the pelvis does not
@@ -933,6 +949,7 @@ fn build_garment(
     view: &BodyView<'_>,
     whole_oracle: &mut Oracle,
     params: &SceneParams,
+    body_parts: &Arc<[u16]>,
 ) -> Result<Garment, SceneError> {
     let name = spec.name.clone();
     let mesh_err = |source| SceneError::Mesh { garment: name.clone(), source };
@@ -954,10 +971,7 @@ fn build_garment(
     let cage_topology = Topology::new(&cage.mesh).map_err(mesh_err)?;
 
     // The body parts this garment collides with.
-    let strongest = |v: usize| {
-        let (j, w) = (body.skin.joints[v], body.skin.weights[v]);
-        (0..4).max_by(|&a, &b| w[a].total_cmp(&w[b])).map_or(0, |k| j[k] as usize)
-    };
+    let strongest = |v: usize| strongest_joint(body, v);
     let names = body.skeleton.names();
     let joints: Vec<usize> = match &spec.collision {
         CollisionRegion::WholeBody => (0..body.skeleton.len()).collect(),
@@ -1018,9 +1032,7 @@ fn build_garment(
 
     // Anchors at rest (for following) and attachments.
     let mut cache = cache_at_rest(&surface, view, &x0, &mut oracle, &cage_topology, params)?;
-    let part = body_parts_of_joints(&body.skeleton);
-    let part_vertex: Vec<u16> = (0..body.skin.rest.n_vertices()).map(|v| part[strongest(v)]).collect();
-    cache.set_body_parts(part_vertex.clone());
+    cache.set_body_parts(Arc::clone(body_parts));
     let at_rest: Vec<nuno_proximity::Contact> = (0..n).map(|i| cache.query(&surface, view, i, x0[i])).collect();
     let anchors: Vec<Anchor> =
         at_rest.iter().zip(&x0).map(|(c, &x)| Anchor::record(&surface, view, c.triangle, c.bary, x)).collect();
@@ -1036,7 +1048,7 @@ fn build_garment(
             let surface = whole.region(&rest_keep, &body.skin.rest.positions)?;
             let mut oracle = Oracle::new(&surface, view.current)?;
             let mut cache = cache_at_rest(&surface, view, &x0, &mut oracle, &cage_topology, params)?;
-            cache.set_body_parts(part_vertex.clone());
+            cache.set_body_parts(Arc::clone(body_parts));
             Some(OffForearms { surface, cache, oracle })
         } else {
             forearm_vertex = Vec::new();
@@ -1141,7 +1153,7 @@ fn build_garment(
         inside_as_modelled,
         rest_fit,
         forearm_vertex,
-        part_vertex,
+        part_vertex: Arc::clone(body_parts),
         passes_forearms,
         off_forearms,
         overstretched: false,
