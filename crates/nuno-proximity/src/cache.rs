@@ -7,18 +7,20 @@ use std::sync::Arc;
 /// default body's longest edges near the joints are ~4 cm when skinned.
 const ALTERNATE_EDGE_M: f32 = 0.05;
 
-/// A vertex on another labelled body part counts as another part however near when
-/// its surface faces the point's nearest vertex's: their pseudo-normals more than 135°
-/// apart (the cosine), as a cuff's forearm faces the hip it lies against. Touching
-/// parts whose surfaces run on into each other (a thigh into the pelvis, the legs at
-/// the crotch) do not face. Without the labels, the hip within 3 cm of the forearm
+/// Two body surfaces face each other where their normals' dot product is below this:
+/// more than 135° apart. Where they do, the cache counts a vertex of another labelled
+/// body part as another part however near ([`NearestCache::set_body_parts`]), as a
+/// cuff's forearm faces the hip it lies against, and the pipeline puts cloth pinched
+/// between them halfway across the gap (`nuno`'s collision hook). Touching parts whose
+/// surfaces run on into each other (a thigh into the pelvis, the legs at the crotch) do
+/// not face. Without the labels, the hip within 3 cm of the forearm
 /// (`OTHER_PART_APART_M`) is no other part, and the cuff between them read 4 mm outside
 /// the forearm while 2–3 mm inside the hip. Measured over 21 runs of the blouse on CMU
 /// 02_01 (the clip started 0.05 ms apart, coarse): deepest particle median 3.64 →
 /// 2.26 mm, worst 14.4 → 4.0 mm, frames deeper than 2 mm 65 → 22 in all; the pants'
-/// 21 runs the same to the digit. 110° and 148° (cosines −0.5, −0.85) measured the
-/// same within a frame.
-const FACING_PART_COS: f32 = -0.7;
+/// 21 runs the same to the digit; 110° and 148° (cosines −0.5, −0.85) measured the
+/// same within a frame. For the pinch, 120° and 155° did worse (docs/pipeline.md).
+pub const FACING_COS: f32 = -0.7;
 
 /// The largest [`CacheParams::other_part_within_m`] (m): a limb's width. The grid
 /// query's cost grows with the cube of its reach; a larger setting is taken as this.
@@ -256,6 +258,12 @@ impl NearestCache {
         self.parts = parts;
     }
 
+    /// The body part label of each body vertex ([`NearestCache::set_body_parts`]);
+    /// empty where none were given.
+    pub fn body_parts(&self) -> &[u16] {
+        &self.parts
+    }
+
     /// The parameters.
     pub fn params(&self) -> &CacheParams {
         &self.params
@@ -475,7 +483,7 @@ impl NearestCache {
     /// Point `i`'s third hypothesis ([`CacheParams::other_part_within_m`]): the grid's
     /// nearest vertex more than [`crate::OTHER_PART_APART_M`] from the point's nearest vertex,
     /// or, with body parts labelled ([`NearestCache::set_body_parts`]), on another part
-    /// and facing the nearest vertex's surface ([`FACING_PART_COS`]), walked downhill
+    /// and facing the nearest vertex's surface ([`FACING_COS`]), walked downhill
     /// towards the point; its end, unless the walk came back to the nearest vertex (the
     /// same part). One found before is kept until its walk meets
     /// another hypothesis ([`NearestCache::track`]).
@@ -492,7 +500,7 @@ impl NearestCache {
                 self.grid.nearest_within_where(p, reach * reach, |w, q| {
                     (q - at).norm_squared() > apart2
                         || (parts.get(w as usize).is_some_and(|&pw| pw != part)
-                            && view.vertex_pseudo_normal(surface, w).dot(&nv) < FACING_PART_COS)
+                            && view.vertex_pseudo_normal(surface, w).dot(&nv) < FACING_COS)
                 })
             }
             None => self.grid.nearest_part_away(p, reach * reach, at),

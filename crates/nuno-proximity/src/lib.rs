@@ -90,8 +90,8 @@ mod surface;
 
 pub use anchor::{Anchor, FollowPolicy};
 pub use cache::{
-    CacheParams, CacheStats, Contact, InsideTest, NearestCache, TRACKED_WALK_STEPS, classify_nearer, locate,
-    locate_tracked, or_nearer_around, triangle_normals, walk_from,
+    CacheParams, CacheStats, Contact, FACING_COS, InsideTest, NearestCache, TRACKED_WALK_STEPS, classify_nearer,
+    locate, locate_tracked, or_nearer_around, triangle_normals, walk_from,
 };
 pub use grid::{OTHER_PART_APART_M, VertexGrid};
 pub use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};

@@ -248,6 +248,9 @@ pub struct Penetration {
     /// The body travel summed over all runs (m), and its value when each bound was taken.
     travel_total: f64,
     bound_travel: Vec<f64>,
+    /// Per coarse triangle, whether the last run found its corners seeded on different
+    /// body parts ([`PenetrationParams::probe_corners_across_parts`]).
+    across: Vec<bool>,
 }
 
 impl Penetration {
@@ -266,6 +269,7 @@ impl Penetration {
             bound_at: vec![Vec3::zeros(); tess.n_detail()],
             travel_total: 0.0,
             bound_travel: vec![0.0; tess.n_detail()],
+            across: vec![false; tess.triangles().len()],
         }
     }
 
@@ -299,6 +303,10 @@ impl Penetration {
         let strides = tess.strides();
         self.travel_total += f64::from(probe.body_travel_m());
         for (t, tri) in tess.triangles().iter().enumerate() {
+            // Every patch's, for the final check too (`Penetration::clear`).
+            let seeds = tri.map(|c| probe.seed(c));
+            let across = params.probe_corners_across_parts && across_parts(probe, seeds);
+            self.across[t] = across;
             let corners = tri.map(|i| surface.positions[i as usize]);
             let longest = (0..3).map(|k| (corners[k] - corners[(k + 1) % 3]).norm()).fold(0.0f32, f32::max);
             let reach = |s: u32| params.touch_m + params.cell_slack * longest * s as f32 / n as f32;
@@ -307,8 +315,6 @@ impl Penetration {
                 continue;
             }
             stats.triangles_touching += 1;
-            let seeds = tri.map(|c| probe.seed(c));
-            let across = params.probe_corners_across_parts && across_parts(probe, seeds);
             stats.triangles_across_parts += usize::from(across);
             let grid = tess.triangle_grid(t);
             self.touch.fill(false);
@@ -402,8 +408,8 @@ impl Penetration {
     /// walk ends at a local minimum), so heights over 4 mm need 1 cm more, and there a
     /// probe that finds the point outside is repeated from each corner of its patch,
     /// then asked for [`BodyProbe::second_opinion`] (unless
-    /// [`PenetrationParams::second_opinion_on_tall_wrinkles`] is off). On a patch across
-    /// two body parts the corners are tried at any height
+    /// [`PenetrationParams::second_opinion_on_tall_wrinkles`] is off). On a patch the last
+    /// run found across two body parts the corners are tried at any height
     /// ([`PenetrationParams::probe_corners_across_parts`]). The rest are probed.
     ///
     /// The second opinion there is for a wrinkle that rises towards another body part
@@ -446,7 +452,8 @@ impl Penetration {
                 continue;
             }
             let (p, n) = (surface.positions[d], surface.normals[d]);
-            let patch = tess.triangles().get(tess.owner(d).0 as usize).copied();
+            let owner = tess.owner(d).0 as usize;
+            let patch = tess.triangles().get(owner).copied();
             if self.hints[d] == ProbeHint::NONE {
                 // A coarse vertex seeds itself; a finer one from its patch's first corner.
                 let corner = match patch {
@@ -461,8 +468,7 @@ impl Penetration {
             // local minimum is what let these wrinkles through the ball test.
             // On a patch across two body parts, at any height
             // ([`PenetrationParams::probe_corners_across_parts`]).
-            let across = params.probe_corners_across_parts
-                && patch.is_some_and(|tri| across_parts(probe, tri.map(|c| probe.seed(c))));
+            let across = self.across.get(owner).copied().unwrap_or(false);
             let corners = if h > SLACK_FROM_M || across { patch } else { None };
             let mut second_opinions = 0;
             let mut probe_at = |q: Vec3, hint: &mut ProbeHint| {

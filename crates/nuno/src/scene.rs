@@ -390,9 +390,6 @@ pub struct Garment {
     /// with ([`ForearmContact::Sleeves`]); empty where every particle collides with
     /// the whole region.
     forearm_vertex: Vec<bool>,
-    /// Per body vertex, the body part of the joint that moves it most
-    /// ([`body_part_of_vertices`]), shared by the scene's garments and caches.
-    part_vertex: Arc<[u16]>,
     /// Per particle, whether it passes the forearms (off the arms at rest); empty as
     /// `forearm_vertex`.
     passes_forearms: Vec<bool>,
@@ -803,7 +800,7 @@ fn strongest_joint(body: &Body, v: usize) -> usize {
 }
 
 /// Per body vertex, the body part of the joint that moves it most
-/// ([`body_parts_of_joints`]).
+/// ([`body_parts_of_joints`]): one table per scene, which its garments' caches share.
 fn body_part_of_vertices(body: &Body) -> Arc<[u16]> {
     let part = body_parts_of_joints(&body.skeleton);
     (0..body.skin.rest.n_vertices()).map(|v| part[strongest_joint(body, v)]).collect()
@@ -1153,7 +1150,6 @@ fn build_garment(
         inside_as_modelled,
         rest_fit,
         forearm_vertex,
-        part_vertex: Arc::clone(body_parts),
         passes_forearms,
         off_forearms,
         overstretched: false,
@@ -1296,7 +1292,7 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
             inside_test: params.cache.inside_test,
             body_travel_m: body_travel,
             grid: Some(g.cache.grid()),
-            body_parts: &g.part_vertex,
+            body_parts: g.cache.body_parts(),
         };
         g.surface_report = ds.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;
     }
@@ -1523,7 +1519,7 @@ impl BodyHook<'_> {
 /// it is as far from `a` as from `b`, each taken as the plane through its closest
 /// point: half the gap between them.
 ///
-/// `None` unless the normals face each other (dot below [`PINCH_FACING`]) and the gap
+/// `None` unless the normals face each other (dot below [`nuno_proximity::FACING_COS`]: more than 135° apart) and the gap
 /// is narrower than two margins (only then does no push by a margin clear both), and
 /// where the surfaces overlap (skinning sinks one body part into the other): a
 /// particle placed inside both stays caught there, and the cloth around it tore
@@ -1532,7 +1528,7 @@ impl BodyHook<'_> {
 fn pinch_height(a: [Vec3; 2], b: [Vec3; 2], margin: f32) -> Option<f32> {
     let ([pa, na], [pb, nb]) = (a, b);
     let facing = na.dot(&nb);
-    if !(facing < PINCH_FACING) {
+    if !(facing < nuno_proximity::FACING_COS) {
         return None;
     }
     // Along a's normal, b's signed distance falls by −facing per metre while a's grows
@@ -1549,10 +1545,6 @@ fn pinch_height(a: [Vec3; 2], b: [Vec3; 2], margin: f32) -> Option<f32> {
 /// resting at the margin, took the cost back to the build before. A longer push (a
 /// particle just arrived) is tracked again, as an inside particle's always is.
 const SHORT_PUSH_M: f32 = 0.0005;
-
-/// Two contact normals whose dot product is below this face each other (a pinch, see
-/// [`pinch_height`]): more than 135° apart.
-const PINCH_FACING: f32 = -0.7;
 
 /// How deep inside the body a pinched particle's place may be found (m) before the
 /// pushes go on instead: the planes are a guess, and a forearm is a few centimetres
