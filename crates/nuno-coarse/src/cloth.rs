@@ -96,6 +96,25 @@ pub struct Cloth {
     clean_steps: u32,
 }
 
+/// Most strain-limiter passes [`Cloth::restart`] runs on the state it is given. The
+/// limiter stops early once a pass moves nothing.
+pub const RESTART_LIMIT_PASSES: u32 = 500;
+
+/// An error unless `state` has one finite position and velocity per particle.
+fn check_state(state: &State, n_particles: usize) -> Result<(), CoarseError> {
+    if state.x.len() != n_particles || state.v.len() != n_particles {
+        return Err(CoarseError::NoSuchParticle { index: state.x.len().max(state.v.len()), n_particles });
+    }
+    if let Some(i) = state.x.iter().chain(&state.v).position(|p| !p.iter().all(|c| c.is_finite())) {
+        return Err(CoarseError::BadParameter {
+            name: if i < n_particles { "state.x" } else { "state.v" },
+            value: f32::NAN,
+            expected: "finite positions and velocities",
+        });
+    }
+    Ok(())
+}
+
 /// Clean steps after a recovery before the substep may double back (half a second at
 /// 60 steps per second).
 const RECOVERY_HOLD_STEPS: u32 = 30;
@@ -105,16 +124,7 @@ impl Cloth {
     pub fn new(model: ClothModel, state: State, params: SimParams) -> Result<Cloth, CoarseError> {
         params.validate()?;
         let n_particles = model.n_particles();
-        if state.x.len() != n_particles || state.v.len() != n_particles {
-            return Err(CoarseError::NoSuchParticle { index: state.x.len().max(state.v.len()), n_particles });
-        }
-        if let Some(i) = state.x.iter().chain(&state.v).position(|p| !p.iter().all(|c| c.is_finite())) {
-            return Err(CoarseError::BadParameter {
-                name: if i < n_particles { "state.x" } else { "state.v" },
-                value: f32::NAN,
-                expected: "finite positions and velocities",
-            });
-        }
+        check_state(&state, n_particles)?;
         let integrator = params.integrator.build(n_particles, model.springs.len());
         Ok(Cloth {
             saved: state.clone(),
@@ -154,6 +164,38 @@ impl Cloth {
     /// Mutable state, for teleports and hard corrections between steps.
     pub fn state_mut(&mut self) -> &mut State {
         &mut self.state
+    }
+
+    /// Starts the cloth afresh from `state` after a step that failed with
+    /// [`CoarseError::Unrecoverable`] (the caller's last resort, say the garment put
+    /// back on the body in its rest shape): the failed step of `dt_s` counts as taken,
+    /// so the clock moves on by it; the contacts are dropped; and the substep goes back
+    /// to the planned one, since the halvings were spent on the state given up. With
+    /// strain limiting on, the limiter then runs to convergence (at most
+    /// [`RESTART_LIMIT_PASSES`] passes) on the positions given: a garment put back on a
+    /// posed body by its rest anchors is stretched where the body parts under it moved
+    /// apart (the pants' crotch in a stride, 200%), and that stretch would be a blow-up
+    /// of its own. Counted in [`SimStats::restarts`]. `state` must have one finite
+    /// position and velocity per particle.
+    pub fn restart(&mut self, state: State, dt_s: f32) -> Result<(), CoarseError> {
+        check_state(&state, self.model.n_particles())?;
+        if !(dt_s.is_finite() && dt_s >= 0.0) {
+            return Err(CoarseError::BadParameter { name: "dt_s", value: dt_s, expected: "finite and >= 0" });
+        }
+        self.state = state;
+        if let Some(limit) = self.params.strain_limit {
+            let limit = StrainLimit { iterations: RESTART_LIMIT_PASSES, ..limit };
+            self.stats.strain_corrections +=
+                limit_strain(&self.model, &mut self.state, limit, None, &mut self.moved_in);
+        }
+        self.saved.copy_from(&self.state);
+        self.contacts.clear();
+        self.saved_contacts.clear();
+        self.time_s += f64::from(dt_s);
+        self.dt_scale = 1.0;
+        self.clean_steps = 0;
+        self.stats.restarts += 1;
+        Ok(())
     }
 
     /// The parameters.

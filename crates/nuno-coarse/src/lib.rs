@@ -93,7 +93,7 @@ mod params;
 pub mod scenes;
 pub mod stability;
 
-pub use cloth::{Cloth, NoHook, OVERSTRETCHED, StepHook, StepReport};
+pub use cloth::{Cloth, NoHook, OVERSTRETCHED, RESTART_LIMIT_PASSES, StepHook, StepReport};
 pub use error::CoarseError;
 pub use forces::System;
 pub use integrate::{Integrator, IntegratorKind, stable_dt};

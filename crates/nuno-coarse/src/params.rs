@@ -247,6 +247,8 @@ pub struct SimStats {
     pub recoveries: u64,
     /// Strain-limit corrections applied (spring visits that moved particles).
     pub strain_corrections: u64,
+    /// Fresh starts after unrecoverable steps ([`crate::Cloth::restart`]).
+    pub restarts: u64,
 }
 
 fn bad(name: &'static str, value: f32, expected: &'static str) -> CoarseError {

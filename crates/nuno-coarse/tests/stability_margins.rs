@@ -7,7 +7,9 @@
 
 use nuno_coarse::scenes::{self, SceneConfig, SceneKind};
 use nuno_coarse::stability::{Outcome, Probe};
-use nuno_coarse::{BlowUpLimits, CoarseError, Contact, IntegratorKind, Material, SimParams, State, StepHook, Substeps};
+use nuno_coarse::{
+    BlowUpLimits, CoarseError, Contact, IntegratorKind, Material, SimParams, State, StepHook, Substeps, Vec3,
+};
 
 fn probe(kind: SceneKind, e: f32, integrator: IntegratorKind) -> Probe {
     Probe {
@@ -95,6 +97,25 @@ fn recovery_brings_an_unstable_step_through() {
     assert!(matches!(err, CoarseError::Unrecoverable { .. }), "{err}");
     assert!(err.to_string().contains("halving the step 1 times"), "{err}");
     assert!(scene.cloth.state().x.iter().all(|p| p.iter().all(|c| c.is_finite())), "state at the step's start kept");
+
+    // The caller's last resort: a fresh start. A bad state is refused and changes
+    // nothing; a good one is taken, the clock moves on by the failed step, and the
+    // substep is the planned one again.
+    let (t_failed, scale) = (scene.cloth.time_s(), scene.cloth.dt_scale());
+    assert!(scale < 1.0, "the failed step halved the substep: {scale}");
+    let n = scene.cloth.model().n_particles();
+    let mut bad = State::at_rest(vec![Vec3::zeros(); n]);
+    bad.v[n - 1].y = f32::NAN;
+    assert!(matches!(scene.cloth.restart(bad, frame), Err(CoarseError::BadParameter { name: "state.v", .. })));
+    let short = State::at_rest(vec![Vec3::zeros(); n - 1]);
+    assert!(matches!(scene.cloth.restart(short, frame), Err(CoarseError::NoSuchParticle { .. })));
+    assert_eq!(scene.cloth.stats().restarts, 0);
+    let rest = State::at_rest(scenes::build(&config, &material, &params).expect("builds").cloth.state().x.clone());
+    scene.cloth.restart(rest.clone(), frame).expect("a finite state of the right size");
+    assert_eq!(scene.cloth.state().x, rest.x);
+    assert!((scene.cloth.time_s() - (t_failed + f64::from(frame))).abs() < 1e-9);
+    assert_eq!((scene.cloth.dt_scale(), scene.cloth.stats().restarts), (1.0, 1));
+    assert!(scene.cloth.contacts().is_empty());
 }
 
 /// A NaN written by a faulty collision hook is caught the same substep, undone, and the

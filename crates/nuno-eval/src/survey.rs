@@ -1,8 +1,9 @@
 //! Every shared garment on every shared clip, coarse only, as modelled and fitted out
 //! of the body (`RestFit`): where the method fails, not only where the acceptance runs
 //! look. Per run: frames that end with a spring past 50% (a tear,
-//! `FrameStats::overstretched`), blow-up recoveries, the peak strain, and the error if
-//! a step failed. One run per case: the counts move by tens of percent with the clip
+//! `FrameStats::overstretched`), blow-up recoveries, restarts (the garment put back on
+//! the body after a step recovery could not save, `BlowUpFallback::Restart`), the peak
+//! strain, and the error if a step failed. One run per case: the counts move by tens of percent with the clip
 //! started a fraction of a millisecond later (docs/pipeline.md, the spread), so read
 //! the totals and the errors, not one cell against another.
 
@@ -22,6 +23,7 @@ struct Outcome {
     frames: usize,
     torn_frames: usize,
     recoveries: u32,
+    restarts: u32,
     peak_strain: f32,
     /// The step's error and the simulated time it came at.
     error: Option<(f64, String)>,
@@ -66,6 +68,7 @@ fn run_once(garment: &Path, clip: &Path, fit: RestFit, seconds: Option<f64>) -> 
                 o.frames += 1;
                 o.torn_frames += usize::from(st.overstretched > 0);
                 o.recoveries += st.recoveries;
+                o.restarts += st.restarts;
                 o.peak_strain = o.peak_strain.max(st.max_strain);
             }
             Err(e) => {
@@ -105,7 +108,8 @@ pub(crate) fn run(out: &Path, seconds: Option<f64>, threads: usize) -> anyhow::R
         }
     });
     let results = results.into_inner().expect("no thread panicked holding it");
-    let mut csv = String::from("garment,clip,fit,frames,torn_frames,recoveries,peak_strain,error_at_s,error\n");
+    let mut csv =
+        String::from("garment,clip,fit,frames,torn_frames,recoveries,restarts,peak_strain,error_at_s,error\n");
     let mut by_case = Vec::with_capacity(cases.len());
     for (&(g, c, f), r) in cases.iter().zip(results) {
         let o = r
@@ -114,22 +118,25 @@ pub(crate) fn run(out: &Path, seconds: Option<f64>, threads: usize) -> anyhow::R
         let (at, err) = o.error.clone().map_or((String::new(), String::new()), |(t, e)| (format!("{t:.2}"), e));
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{:.3},{at},\"{}\"",
+            "{},{},{},{},{},{},{},{:.3},{at},\"{}\"",
             stem(&garments[g]),
             stem(&clips[c]),
             fit_name(fits[f]),
             o.frames,
             o.torn_frames,
             o.recoveries,
+            o.restarts,
             o.peak_strain,
             err.replace('"', "'")
         );
         by_case.push(o);
     }
     let cell = |g: usize, c: usize, f: usize| &by_case[(g * clips.len() + c) * fits.len() + f];
-    let show = |o: &Outcome| match &o.error {
-        Some((t, _)) => format!("{} (error at {t:.1} s)", o.torn_frames),
-        None => o.torn_frames.to_string(),
+    let show = |o: &Outcome| match (&o.error, o.restarts) {
+        (Some((t, _)), _) => format!("{} (error at {t:.1} s)", o.torn_frames),
+        (None, 0) => o.torn_frames.to_string(),
+        (None, 1) => format!("{} (1 restart)", o.torn_frames),
+        (None, n) => format!("{} ({n} restarts)", o.torn_frames),
     };
     let mut md = String::from("| garment |");
     for c in &clips {
@@ -149,7 +156,9 @@ pub(crate) fn run(out: &Path, seconds: Option<f64>, threads: usize) -> anyhow::R
     let _ = writeln!(
         md,
         "\nFrames that end with a coarse spring past 50% (a tear), as modelled → fitted out of the body \
-         (`RestFit`), one run each, {}; a failed run counts up to its error.",
+         (`RestFit`), one run each, {}; a failed run counts up to its error; a restart is a \
+         garment put back on the body after a blow-up recovery could not save \
+         (`BlowUpFallback::Restart`).",
         seconds.map_or("whole clips".to_owned(), |s| format!("the first {s} s of each clip"))
     );
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;

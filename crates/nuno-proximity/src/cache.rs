@@ -297,10 +297,16 @@ impl NearestCache {
         &self.other
     }
 
-    /// Forgets every point's nearest vertex: the next update seeds from the oracle.
+    /// Forgets every point's hypotheses (nearest vertex, alternate, other part, hint,
+    /// last triangle and side): the next update seeds from the oracle, as the first
+    /// did. For points that jumped as a whole (a garment put back on the body).
     pub fn reset(&mut self) {
         self.seeded = false;
+        self.other.fill(u32::MAX);
+        self.hint.fill(u32::MAX);
         self.last_triangle.fill(u32::MAX);
+        self.inside.fill(false);
+        self.landmark_blend = None;
     }
 
     /// Updates the nearest vertex of every point in `points` (same order every call).

@@ -87,8 +87,8 @@ mod stats;
 pub mod surface;
 
 pub use scene::{
-    AUTO_FIT_DEPTH_M, Attachment, CageChoice, Closures, CollisionRegion, ForearmContact, Garment, GarmentSpec,
-    MAX_REST_GAP_M, MotionSource, RestFit, Scene, SceneError, SceneParams,
+    AUTO_FIT_DEPTH_M, Attachment, BlowUpFallback, CageChoice, Closures, CollisionRegion, ForearmContact, Garment,
+    GarmentSpec, MAX_REST_GAP_M, MotionSource, RestFit, Scene, SceneError, SceneParams,
 };
 pub use stats::{FrameStats, Stage, StageTable, timed};
 pub use surface::{BodyContext, GarmentSurface, SurfaceParams, SurfaceReport};

@@ -6,7 +6,7 @@ use nalgebra::UnitQuaternion;
 use nuno_body::motion::{Clip, Playback};
 use nuno_body::retarget::{RetargetOptions, Retargeter};
 use nuno_body::{Body, BodyError, BodyPoser, Pose};
-use nuno_coarse::{Cloth, ClothModel, CoarseError, Contact, Material, SimParams, State, StepHook};
+use nuno_coarse::{Cloth, ClothModel, CoarseError, Contact, Material, SimParams, State, StepHook, StepReport};
 use nuno_mesh::cage::{Cage, CageParams, build_cage};
 use nuno_mesh::{MeshError, PolyMesh, Topology, Vec3};
 use nuno_proximity::{
@@ -110,6 +110,26 @@ const ATTACH_MAX_GAP_M: f32 = 0.025;
 /// (17 vertices) but pulled an attached particle 5.05 mm off its anchor in the walk,
 /// past the acceptance bound.
 const COLLAR_MIN_RISE_M: f32 = 0.005;
+
+/// What a garment does when a coarse step blows up beyond recovery: even the
+/// smallest substep blow-up recovery may take failed
+/// ([`nuno_coarse::CoarseError::Unrecoverable`]).
+///
+/// Measured by `cargo xtask survey` (every shared garment on every shared clip): a
+/// garment shredded by a move it cannot follow (the tights in the CMU 05_06 cartwheel,
+/// their springs past 1,700%, particles dragged onto the arms) ends that way in a few
+/// runs, and the whole scene stopped with it, body and other garments included.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BlowUpFallback {
+    /// Put the garment back on the body in its rest shape, each particle where its
+    /// rest anchor ([`Garment::rest_anchors`]) places it on this frame's body and
+    /// moving with it, and go on (default): a pop of one frame, counted in
+    /// [`FrameStats::restarts`] and warned of, instead of the end of the run.
+    #[default]
+    Restart,
+    /// End the frame with the error ([`SceneError::Coarse`]), as before this existed.
+    Error,
+}
 
 /// The rest shape a garment's cloth starts from and keeps its lengths from.
 ///
@@ -342,6 +362,9 @@ pub struct SceneParams {
     /// frame allocates nothing (starting threads allocates); an application with a job
     /// system of its own keeps it.
     pub parallel_garments: bool,
+    /// What a garment does when a coarse step blows up beyond recovery. Default
+    /// [`BlowUpFallback::Restart`]: a try-on goes on.
+    pub blow_up: BlowUpFallback,
 }
 
 impl Default for SceneParams {
@@ -354,6 +377,7 @@ impl Default for SceneParams {
             clip_start_s: 0.0,
             playback: Playback::Clamp,
             parallel_garments: false,
+            blow_up: BlowUpFallback::default(),
         }
     }
 }
@@ -403,6 +427,9 @@ pub struct Garment {
     oracle: Oracle,
     cache: NearestCache,
     anchors: Vec<Anchor>,
+    /// Each particle's anchor on the body at rest, as the garment was built: where
+    /// [`BlowUpFallback::Restart`] puts it back.
+    rest_anchors: Vec<Anchor>,
     /// Distance bound per particle: no closer to the body than this (m).
     distance_bound: Vec<f32>,
     /// Longest edge of the collision region at rest, with 50% for skinning stretch (m).
@@ -431,6 +458,13 @@ impl Garment {
     /// modelled).
     pub fn fitted_at_rest(&self) -> usize {
         if self.rest_fit == RestFit::OutOfBody { self.inside_as_modelled.0 } else { 0 }
+    }
+
+    /// Each particle's anchor on the body at rest (attached particles: their
+    /// attachment's), as the garment was built: where [`BlowUpFallback::Restart`] puts
+    /// it back.
+    pub fn rest_anchors(&self) -> &[Anchor] {
+        &self.rest_anchors
     }
 
     /// The nearest-vertex cache.
@@ -1130,6 +1164,10 @@ fn build_garment(
             (v, a)
         })
         .collect();
+    let mut rest_anchors = anchors.clone();
+    for &(v, a) in &attached {
+        rest_anchors[v as usize] = a;
+    }
     let attachments = Attachments::new(attached, &model, spec.sim.strain_limit.map(|l| l.max_strain));
     let cloth = Cloth::new(model, State::at_rest(x0), spec.sim).map_err(coarse_err)?;
     let longest_edge = 1.5 * surface.longest_edge(view.current);
@@ -1157,6 +1195,7 @@ fn build_garment(
         oracle,
         cache,
         anchors,
+        rest_anchors,
         distance_bound: vec![0.0; n],
         longest_edge,
         scratch: Vec::with_capacity(n),
@@ -1249,15 +1288,32 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
         off_forearms: g.off_forearms.as_mut().map(|o| (&o.surface, &mut o.cache)),
     };
     let start = std::time::Instant::now();
-    let report =
-        g.cloth.step(dt_s, &mut hook).map_err(|source| SceneError::Coarse { garment: g.name.clone(), source })?;
+    let stepped = g.cloth.step(dt_s, &mut hook);
+    let (collide_s, follow_s) = (hook.collide_s, hook.follow_s);
+    let (contacts, repushes, pinches) = (hook.contacts, hook.repushes, hook.pinches);
+    let report = match stepped {
+        Ok(report) => report,
+        Err(source @ CoarseError::Unrecoverable { .. }) if params.blow_up == BlowUpFallback::Restart => {
+            tracing::warn!(
+                garment = %g.name,
+                time_s = frame.time_s,
+                %source,
+                "blow-up recovery failed; the garment is put back on the body in its rest shape"
+            );
+            restart(g, frame).map_err(|source| SceneError::Coarse { garment: g.name.clone(), source })?;
+            stats.restarts += 1;
+            let x = &g.cloth.state().x;
+            StepReport { max_strain: g.cloth.model().strain_stats(x).0, ..Default::default() }
+        }
+        Err(source) => return Err(SceneError::Coarse { garment: g.name.clone(), source }),
+    };
     let total = start.elapsed().as_secs_f64();
-    stats.add(Stage::Integrate, total - hook.collide_s - hook.follow_s);
-    stats.add(Stage::Collide, hook.collide_s);
-    stats.add(Stage::Follow, hook.follow_s);
-    stats.collisions += hook.contacts;
-    stats.repushes += hook.repushes;
-    stats.pinches += hook.pinches;
+    stats.add(Stage::Integrate, total - collide_s - follow_s);
+    stats.add(Stage::Collide, collide_s);
+    stats.add(Stage::Follow, follow_s);
+    stats.collisions += contacts;
+    stats.repushes += repushes;
+    stats.pinches += pinches;
     stats.substeps += report.substeps;
     stats.recoveries += report.recoveries;
     stats.max_strain = stats.max_strain.max(report.max_strain);
@@ -1297,6 +1353,34 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
         g.surface_report = ds.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;
     }
     Ok(stats)
+}
+
+/// [`BlowUpFallback::Restart`]: garment `g`, whose step blew up beyond recovery, is
+/// put back on the body in its rest shape: each particle where its rest anchor places
+/// it at the frame's end, moving as the body there moved over the frame. What it
+/// remembered of the shredded state goes: the cache seeds anew from the oracle (fitted
+/// to the frame's end), and the surface's heights and probe hints start over.
+fn restart(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<(), CoarseError> {
+    let (start, end) = (BodyView::still(frame.body_prev), BodyView::still(frame.body_cur));
+    let surface = &g.collision_surface;
+    let x: Vec<Vec3> = g.rest_anchors.iter().map(|a| a.place(surface, &end)).collect();
+    let v = g.rest_anchors.iter().zip(&x).map(|(a, &p)| (p - a.place(surface, &start)) / frame.dt_s).collect();
+    g.cloth.restart(State { x, v }, frame.dt_s)?;
+    let x = &g.cloth.state().x;
+    g.cache.reset();
+    g.cache.update(surface, &end, x, &mut g.oracle, frame.epoch);
+    g.cache.refresh(surface, &end, x);
+    if let Some(off) = g.off_forearms.as_mut() {
+        off.cache.reset();
+        off.cache.update(&off.surface, &end, x, &mut off.oracle, frame.epoch);
+        off.cache.refresh(&off.surface, &end, x);
+    }
+    g.anchors.clone_from(&g.rest_anchors);
+    if let Some(ds) = g.detail_surface.as_mut() {
+        ds.reset();
+    }
+    g.overstretched = false;
+    Ok(())
 }
 
 /// Records every particle's anchor on this frame's body, for the next frame.

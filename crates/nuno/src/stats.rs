@@ -87,6 +87,9 @@ pub struct FrameStats {
     pub reseeds: u32,
     /// Steps that needed blow-up recovery.
     pub recoveries: u32,
+    /// Garments put back on the body in their rest shape after a step that blow-up
+    /// recovery could not save ([`crate::BlowUpFallback::Restart`]).
+    pub restarts: u32,
     /// Largest coarse strain at the end of the frame.
     pub max_strain: f32,
     /// Coarse springs stretched past [`nuno_coarse::OVERSTRETCHED`] (50%) at the end of
@@ -112,6 +115,7 @@ impl FrameStats {
         self.pinches += other.pinches;
         self.reseeds += other.reseeds;
         self.recoveries += other.recoveries;
+        self.restarts += other.restarts;
         self.max_strain = self.max_strain.max(other.max_strain);
         self.overstretched += other.overstretched;
     }
@@ -154,6 +158,7 @@ pub struct StageTable {
     pinches: u64,
     reseeds: u64,
     recoveries: u64,
+    restarts: u64,
     max_strain: f32,
     overstretched_frames: u64,
     wall: f64,
@@ -173,6 +178,7 @@ impl StageTable {
         self.pinches += u64::from(f.pinches);
         self.reseeds += u64::from(f.reseeds);
         self.recoveries += u64::from(f.recoveries);
+        self.restarts += u64::from(f.restarts);
         self.max_strain = self.max_strain.max(f.max_strain);
         self.overstretched_frames += u64::from(f.overstretched > 0);
         self.wall += f.wall_s;
@@ -231,6 +237,9 @@ impl fmt::Display for StageTable {
             self.recoveries,
             100.0 * self.max_strain
         )?;
+        if self.restarts > 0 {
+            write!(f, "; {} garments put back on the body after a blow-up (restarts)", self.restarts)?;
+        }
         if self.overstretched_frames > 0 {
             write!(f, "; {} frames with cloth stretched past 50% (torn by the body)", self.overstretched_frames)?;
         }

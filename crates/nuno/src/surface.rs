@@ -267,6 +267,15 @@ impl GarmentSurface {
         Ok(report)
     }
 
+    /// Forgets what carries over from frame to frame (wrinkle heights, eq. 3; the
+    /// probes' hints and distance bounds): for a garment put back on the body in its
+    /// rest shape ([`crate::BlowUpFallback::Restart`]), whose last surface is no guide.
+    pub fn reset(&mut self) {
+        self.wrinkles.reset();
+        self.penetration = Penetration::new(&self.tess);
+        self.last = SurfaceReport::default();
+    }
+
     /// The detail topology (fixed index buffer, edges, hierarchy).
     pub fn tessellation(&self) -> &Tessellation {
         &self.tess
