@@ -7,7 +7,7 @@ use nuno::body::bvh::Bvh;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
 use nuno::mesh::{LengthUnit, PolyMesh};
 use nuno::proximity::FollowPolicy;
-use nuno::{ForearmContact, GarmentSpec, MotionSource, RestFit, Scene, SceneParams, StageTable};
+use nuno::{BlowUpFallback, ForearmContact, GarmentSpec, MotionSource, RestFit, Scene, SceneParams, StageTable};
 
 #[derive(clap::Args)]
 pub(crate) struct SimulateArgs {
@@ -57,6 +57,11 @@ pub(crate) struct SimulateArgs {
     /// times are then CPU time, its `wall` line the frame's).
     #[arg(long)]
     parallel: bool,
+    /// A garment whose step blows up beyond recovery: restart (put it back on the body
+    /// in its rest shape and go on, counted in the table's last line) or error (stop
+    /// with the error).
+    #[arg(long, default_value = "restart")]
+    blow_up: String,
 }
 
 fn load_garment(path: &Path, units: &str) -> anyhow::Result<PolyMesh> {
@@ -109,6 +114,11 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         "out-of-body" => RestFit::OutOfBody,
         f => bail!("--fit {f:?}: use auto, as-modelled or out-of-body"),
     };
+    let blow_up = match args.blow_up.as_str() {
+        "restart" => BlowUpFallback::Restart,
+        "error" => BlowUpFallback::Error,
+        b => bail!("--blow-up {b:?}: use restart or error"),
+    };
     let (write_coarse, write_detail) = match args.write.as_str() {
         "coarse" => (true, false),
         "detail" => (false, true),
@@ -129,7 +139,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             s.surface = None;
         }
     }
-    let params = SceneParams { follow, parallel_garments: args.parallel, ..Default::default() };
+    let params = SceneParams { follow, parallel_garments: args.parallel, blow_up, ..Default::default() };
     let seconds = seconds + f64::from(params.blend_in_s);
     let mut scene = Scene::new(body, MotionSource::Retargeted(clip, Default::default()), specs, params)?;
     for g in scene.garments() {

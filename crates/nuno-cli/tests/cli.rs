@@ -56,6 +56,7 @@ fn errors_name_the_problem() {
     for (flag, value, says) in [
         ("--forearms", "legs", "--forearms \"legs\": use sleeves or all"),
         ("--fit", "snug", "--fit \"snug\": use auto, as-modelled or out-of-body"),
+        ("--blow-up", "ignore", "--blow-up \"ignore\": use restart or error"),
     ] {
         let o = nuno().args(["simulate", "--garment", "/unused.obj", "--clip", "/unused.bvh", flag, value]).output();
         let err = String::from_utf8_lossy(&o.expect("runs").stderr).into_owned();

@@ -70,6 +70,13 @@ impl Oracle {
         true
     }
 
+    /// Forgets which `epoch` it was fitted for: the next [`Oracle::ensure`] refits. For
+    /// a caller that fitted it to another pose in between (through
+    /// `NearestCache::update` seeding at a frame's start).
+    pub fn forget_fit(&mut self) {
+        self.epoch = None;
+    }
+
     /// Closest point, side and triangle for `p`.
     pub fn query(&self, p: Vec3) -> OracleAnswer {
         let (proj, (triangle, _)) = self.mesh.project_local_point_and_get_location(to_parry(&p), false);

@@ -1245,7 +1245,6 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
     let mut stats = FrameStats::default();
     let reseeds_before = g.cache.stats().reseeds;
     let surface = &g.collision_surface;
-    let start_view = BodyView { blend: 0.0, ..view };
     timed(&mut stats, Stage::Proximity, || {
         // The frame's start from one buffer: the same positions as blend 0, to
         // the bit, at half the loads.
@@ -1263,34 +1262,8 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
     g.follow_weight.extend(g.anchors.iter().map(|a| params.follow.weight(a.distance())));
     g.kinematic.clear();
     g.kinematic.extend((0..g.cloth.model().n_particles()).map(|i| g.cloth.model().is_kinematic(i)));
-    let mut hook = BodyHook {
-        before: &mut g.scratch,
-        surface,
-        view: start_view,
-        anchors: &g.anchors,
-        follow_weight: &g.follow_weight,
-        frame_start_s: g.cloth.time_s(),
-        body_travel,
-        follow_s: 0.0,
-        cache: &mut g.cache,
-        attachments: &mut g.attachments,
-        kinematic: &g.kinematic,
-        bound: &mut g.distance_bound,
-        margin: params.collision_margin_m,
-        dt_frame: dt_s,
-        collide_s: 0.0,
-        contacts: 0,
-        repushes: 0,
-        pinches: 0,
-        body_step: 0.0,
-        forearm_vertex: &g.forearm_vertex,
-        passes_forearms: &g.passes_forearms,
-        off_forearms: g.off_forearms.as_mut().map(|o| (&o.surface, &mut o.cache)),
-    };
     let start = std::time::Instant::now();
-    let stepped = g.cloth.step(dt_s, &mut hook);
-    let (collide_s, follow_s) = (hook.collide_s, hook.follow_s);
-    let (contacts, repushes, pinches) = (hook.contacts, hook.repushes, hook.pinches);
+    let stepped = coarse_step(g, frame, &mut stats);
     let report = match stepped {
         Ok(report) => report,
         Err(source @ CoarseError::Unrecoverable { .. }) if params.blow_up == BlowUpFallback::Restart => {
@@ -1300,20 +1273,28 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
                 %source,
                 "blow-up recovery failed; the garment is put back on the body in its rest shape"
             );
-            restart(g, frame).map_err(|source| SceneError::Coarse { garment: g.name.clone(), source })?;
             stats.restarts += 1;
-            let x = &g.cloth.state().x;
-            StepReport { max_strain: g.cloth.model().strain_stats(x).0, ..Default::default() }
+            let restarted = |g: &mut Garment, at_start| {
+                restart(g, frame, at_start).map_err(|source| SceneError::Coarse { garment: g.name.clone(), source })
+            };
+            // Put back at the frame's start and stepped through the frame like any
+            // other state (collided, so the limiter's pull into the body is undone);
+            // if that fails too, placed at the frame's end and collided once.
+            restarted(g, true)?;
+            match coarse_step(g, frame, &mut stats) {
+                Ok(report) => report,
+                Err(_) => {
+                    restarted(g, false)?;
+                    collide_at_end(g, frame, &mut stats);
+                    let x = &g.cloth.state().x;
+                    StepReport { max_strain: g.cloth.model().strain_stats(x).0, ..Default::default() }
+                }
+            }
         }
         Err(source) => return Err(SceneError::Coarse { garment: g.name.clone(), source }),
     };
     let total = start.elapsed().as_secs_f64();
-    stats.add(Stage::Integrate, total - collide_s - follow_s);
-    stats.add(Stage::Collide, collide_s);
-    stats.add(Stage::Follow, follow_s);
-    stats.collisions += contacts;
-    stats.repushes += repushes;
-    stats.pinches += pinches;
+    stats.add(Stage::Integrate, total - stats.stage_s(Stage::Collide) - stats.stage_s(Stage::Follow));
     stats.substeps += report.substeps;
     stats.recoveries += report.recoveries;
     stats.max_strain = stats.max_strain.max(report.max_strain);
@@ -1355,26 +1336,97 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
     Ok(stats)
 }
 
+/// Garment `g`'s coarse step through the frame, with the body hook (collision,
+/// following, attachments).
+fn coarse_step(g: &mut Garment, frame: &FrameInputs<'_>, stats: &mut FrameStats) -> Result<StepReport, CoarseError> {
+    with_hook(g, frame, stats, |cloth, hook| cloth.step(frame.dt_s, hook))
+}
+
+/// Runs `f` on garment `g`'s cloth and its body hook for this frame (the body at the
+/// frame's start); the hook's times and counters go into `stats`.
+fn with_hook<R>(
+    g: &mut Garment,
+    frame: &FrameInputs<'_>,
+    stats: &mut FrameStats,
+    f: impl FnOnce(&mut Cloth, &mut BodyHook<'_>) -> R,
+) -> R {
+    let mut hook = BodyHook {
+        before: &mut g.scratch,
+        surface: &g.collision_surface,
+        view: BodyView { current: frame.body_cur, previous: frame.body_prev, blend: 0.0 },
+        anchors: &g.anchors,
+        follow_weight: &g.follow_weight,
+        frame_start_s: g.cloth.time_s(),
+        body_travel: frame.body_travel,
+        follow_s: 0.0,
+        cache: &mut g.cache,
+        attachments: &mut g.attachments,
+        kinematic: &g.kinematic,
+        bound: &mut g.distance_bound,
+        margin: frame.params.collision_margin_m,
+        dt_frame: frame.dt_s,
+        collide_s: 0.0,
+        contacts: 0,
+        repushes: 0,
+        pinches: 0,
+        body_step: 0.0,
+        forearm_vertex: &g.forearm_vertex,
+        passes_forearms: &g.passes_forearms,
+        off_forearms: g.off_forearms.as_mut().map(|o| (&o.surface, &mut o.cache)),
+    };
+    let r = f(&mut g.cloth, &mut hook);
+    stats.add(Stage::Collide, hook.collide_s);
+    stats.add(Stage::Follow, hook.follow_s);
+    stats.collisions += hook.contacts;
+    stats.repushes += hook.repushes;
+    stats.pinches += hook.pinches;
+    r
+}
+
+/// One collision pass on garment `g` against the body at the frame's end, outside any
+/// step: for a state placed there, not stepped ([`restart`] with `at_start` false).
+fn collide_at_end(g: &mut Garment, frame: &FrameInputs<'_>, stats: &mut FrameStats) {
+    with_hook(g, frame, stats, |cloth, hook| {
+        hook.view.blend = 1.0;
+        let t = cloth.time_s();
+        let state = cloth.state_mut();
+        hook.before.clone_from(&state.x);
+        let mut contacts = Vec::new();
+        hook.after_substep(t, state, &mut contacts);
+    });
+}
+
 /// [`BlowUpFallback::Restart`]: garment `g`, whose step blew up beyond recovery, is
 /// put back on the body in its rest shape: each particle where its rest anchor places
-/// it at the frame's end, moving as the body there moved over the frame. What it
-/// remembered of the shredded state goes: the cache seeds anew from the oracle (fitted
-/// to the frame's end), and the surface's heights and probe hints start over.
-fn restart(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<(), CoarseError> {
+/// it at the frame's start (`at_start`, to be stepped through the frame) or end (not
+/// stepped: the clock moves on), moving as the body there moves over the frame. What
+/// it remembered of the shredded state goes: the cache seeds anew from the oracle, and
+/// the surface's heights and probe hints start over.
+fn restart(g: &mut Garment, frame: &FrameInputs<'_>, at_start: bool) -> Result<(), CoarseError> {
     let (start, end) = (BodyView::still(frame.body_prev), BodyView::still(frame.body_cur));
+    let (at, dt) = if at_start { (start, 0.0) } else { (end, frame.dt_s) };
     let surface = &g.collision_surface;
-    let x: Vec<Vec3> = g.rest_anchors.iter().map(|a| a.place(surface, &end)).collect();
-    let v = g.rest_anchors.iter().zip(&x).map(|(a, &p)| (p - a.place(surface, &start)) / frame.dt_s).collect();
-    g.cloth.restart(State { x, v }, frame.dt_s)?;
+    let x: Vec<Vec3> = g.rest_anchors.iter().map(|a| a.place(surface, &at)).collect();
+    let v = g.rest_anchors.iter().map(|a| (a.place(surface, &end) - a.place(surface, &start)) / frame.dt_s).collect();
+    g.cloth.restart(State { x, v }, dt)?;
     let x = &g.cloth.state().x;
+    // Seeded on the body where the particles are placed; the oracle, fitted to that
+    // pose, forgets the frame it was fitted for unless that is the frame's end.
     g.cache.reset();
-    g.cache.update(surface, &end, x, &mut g.oracle, frame.epoch);
-    g.cache.refresh(surface, &end, x);
+    g.cache.update(surface, &at, x, &mut g.oracle, frame.epoch);
+    g.cache.refresh(surface, &at, x);
+    if at_start {
+        g.oracle.forget_fit();
+    }
     if let Some(off) = g.off_forearms.as_mut() {
         off.cache.reset();
-        off.cache.update(&off.surface, &end, x, &mut off.oracle, frame.epoch);
-        off.cache.refresh(&off.surface, &end, x);
+        off.cache.update(&off.surface, &at, x, &mut off.oracle, frame.epoch);
+        off.cache.refresh(&off.surface, &at, x);
+        if at_start {
+            off.oracle.forget_fit();
+        }
     }
+    distance_bounds(&g.cache, surface, &at, x, g.longest_edge, &mut g.distance_bound);
     g.anchors.clone_from(&g.rest_anchors);
     if let Some(ds) = g.detail_surface.as_mut() {
         ds.reset();

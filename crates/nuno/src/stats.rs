@@ -238,7 +238,7 @@ impl fmt::Display for StageTable {
             100.0 * self.max_strain
         )?;
         if self.restarts > 0 {
-            write!(f, "; {} garments put back on the body after a blow-up (restarts)", self.restarts)?;
+            write!(f, "; {} restarts (a garment put back on the body after a blow-up)", self.restarts)?;
         }
         if self.overstretched_frames > 0 {
             write!(f, "; {} frames with cloth stretched past 50% (torn by the body)", self.overstretched_frames)?;
