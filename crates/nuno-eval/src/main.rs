@@ -69,7 +69,8 @@ enum Command {
         runs: usize,
     },
     /// Every shared garment on every shared clip, coarse only, as modelled and fitted
-    /// out of the body: frames with a tear, recoveries, errors (needs the shared data).
+    /// out of the body: frames with a tear, recoveries, restarts, depth, errors (needs
+    /// the shared data).
     Survey {
         /// Output folder (`survey.csv`, `survey.md`).
         #[arg(long, default_value = "docs/pipeline")]

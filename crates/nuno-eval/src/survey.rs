@@ -3,7 +3,9 @@
 //! look. Per run: frames that end with a spring past 50% (a tear,
 //! `FrameStats::overstretched`), blow-up recoveries, restarts (the garment put back on
 //! the body after a step recovery could not save, `BlowUpFallback::Restart`), the peak
-//! strain, and the error if a step failed. One run per case: the counts move by tens of percent with the clip
+//! strain, the deepest particle inside the body (by the exact oracle, as
+//! `tests/pipeline.rs` measures it) and the frames with one deeper than 2 mm, and the
+//! error if a step failed. One run per case: the counts move by tens of percent with the clip
 //! started a fraction of a millisecond later (docs/pipeline.md, the spread), so read
 //! the totals and the errors, not one cell against another.
 
@@ -17,6 +19,9 @@ use nuno::{GarmentSpec, MotionSource, RestFit, Scene, SceneParams};
 
 use crate::{bvh_clip, data, makehuman_garment};
 
+/// Deeper than this (m) inside the body, a particle misses the acceptance bound.
+const DEEP_M: f32 = 0.002;
+
 /// One run's figures.
 #[derive(Clone, Debug, Default)]
 struct Outcome {
@@ -25,6 +30,10 @@ struct Outcome {
     recoveries: u32,
     restarts: u32,
     peak_strain: f32,
+    /// The deepest any particle ended a frame inside the body parts its garment
+    /// collides with (m), and the frames where one ended deeper than 2 mm.
+    deepest_m: f32,
+    frames_deep: usize,
     /// The step's error and the simulated time it came at.
     error: Option<(f64, String)>,
 }
@@ -70,6 +79,9 @@ fn run_once(garment: &Path, clip: &Path, fit: RestFit, seconds: Option<f64>) -> 
                 o.recoveries += st.recoveries;
                 o.restarts += st.restarts;
                 o.peak_strain = o.peak_strain.max(st.max_strain);
+                let deepest = scene.penetration(0).into_iter().fold(0.0f32, f32::max);
+                o.deepest_m = o.deepest_m.max(deepest);
+                o.frames_deep += usize::from(deepest > DEEP_M);
             }
             Err(e) => {
                 o.error = Some((f as f64 / 60.0, e.to_string()));
@@ -108,8 +120,9 @@ pub(crate) fn run(out: &Path, seconds: Option<f64>, threads: usize) -> anyhow::R
         }
     });
     let results = results.into_inner().expect("no thread panicked holding it");
-    let mut csv =
-        String::from("garment,clip,fit,frames,torn_frames,recoveries,restarts,peak_strain,error_at_s,error\n");
+    let mut csv = String::from(
+        "garment,clip,fit,frames,torn_frames,recoveries,restarts,peak_strain,deepest_mm,frames_deeper_2mm,error_at_s,error\n",
+    );
     let mut by_case = Vec::with_capacity(cases.len());
     for (&(g, c, f), r) in cases.iter().zip(results) {
         let o = r
@@ -118,7 +131,7 @@ pub(crate) fn run(out: &Path, seconds: Option<f64>, threads: usize) -> anyhow::R
         let (at, err) = o.error.clone().map_or((String::new(), String::new()), |(t, e)| (format!("{t:.2}"), e));
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{:.3},{at},\"{}\"",
+            "{},{},{},{},{},{},{},{:.3},{:.1},{},{at},\"{}\"",
             stem(&garments[g]),
             stem(&clips[c]),
             fit_name(fits[f]),
@@ -127,6 +140,8 @@ pub(crate) fn run(out: &Path, seconds: Option<f64>, threads: usize) -> anyhow::R
             o.recoveries,
             o.restarts,
             o.peak_strain,
+            1e3 * o.deepest_m,
+            o.frames_deep,
             err.replace('"', "'")
         );
         by_case.push(o);
@@ -138,21 +153,27 @@ pub(crate) fn run(out: &Path, seconds: Option<f64>, threads: usize) -> anyhow::R
         (None, 1) => format!("{} (1 restart)", o.torn_frames),
         (None, n) => format!("{} ({n} restarts)", o.torn_frames),
     };
-    let mut md = String::from("| garment |");
-    for c in &clips {
-        let _ = write!(md, " {} |", stem(c));
-    }
-    md.push_str(" total |\n|---|");
-    md.push_str(&"---|".repeat(clips.len() + 1));
-    md.push('\n');
-    for (g, garment) in garments.iter().enumerate() {
-        let _ = write!(md, "| {} |", stem(garment).trim_end_matches("_on_female"));
-        for c in 0..clips.len() {
-            let _ = write!(md, " {} → {} |", show(cell(g, c, 0)), show(cell(g, c, 1)));
+    // One table per measure: a row per garment, a cell per clip (as modelled → fitted)
+    // and the totals over the clips.
+    let table = |md: &mut String, last: &str, show: &dyn Fn(&Outcome) -> String, count: &dyn Fn(&Outcome) -> usize| {
+        md.push_str("| garment |");
+        for c in &clips {
+            let _ = write!(md, " {} |", stem(c));
         }
-        let total = |f: usize| (0..clips.len()).map(|c| cell(g, c, f).torn_frames).sum::<usize>();
-        let _ = writeln!(md, " {} → {} |", total(0), total(1));
-    }
+        let _ = write!(md, " {last} |\n|---|");
+        md.push_str(&"---|".repeat(clips.len() + 1));
+        md.push('\n');
+        for (g, garment) in garments.iter().enumerate() {
+            let _ = write!(md, "| {} |", stem(garment).trim_end_matches("_on_female"));
+            for c in 0..clips.len() {
+                let _ = write!(md, " {} → {} |", show(cell(g, c, 0)), show(cell(g, c, 1)));
+            }
+            let total = |f: usize| (0..clips.len()).map(|c| count(cell(g, c, f))).sum::<usize>();
+            let _ = writeln!(md, " {} → {} |", total(0), total(1));
+        }
+    };
+    let mut md = String::new();
+    table(&mut md, "total", &show, &|o| o.torn_frames);
     let _ = writeln!(
         md,
         "\nFrames that end with a coarse spring past 50% (a tear), as modelled → fitted out of the body \
@@ -161,6 +182,12 @@ pub(crate) fn run(out: &Path, seconds: Option<f64>, threads: usize) -> anyhow::R
          (`BlowUpFallback::Restart`).",
         seconds.map_or("whole clips".to_owned(), |s| format!("the first {s} s of each clip"))
     );
+    md.push_str(
+        "\nThe deepest particle inside the body (mm, the exact oracle), and in brackets the frames where one \
+         ended deeper than 2 mm (the acceptance bound), as modelled → fitted:\n\n",
+    );
+    let deep = |o: &Outcome| format!("{:.1} ({})", 1e3 * o.deepest_m, o.frames_deep);
+    table(&mut md, "frames > 2 mm", &deep, &|o| o.frames_deep);
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     std::fs::write(out.join("survey.csv"), csv).with_context(|| format!("writing {}", out.display()))?;
     std::fs::write(out.join("survey.md"), &md).with_context(|| format!("writing {}", out.display()))?;
