@@ -85,6 +85,23 @@ pub struct CacheParams {
     /// particle deeper than 2 mm 12 / 14 / 20 → 5 / 7 / 12 (min / median / max). 0 turns
     /// it off.
     pub other_part_within_m: f32,
+    /// Fold partners, where the body's rest positions are given
+    /// ([`NearestCache::set_rest_positions`]): a vertex near a point that the pose has
+    /// brought nearer to the point's nearest vertex than this fraction of their
+    /// distance at rest lies on another sheet of skin folded or pressed onto that
+    /// vertex's (the hip crease, a buttock over the thigh, a knee pit, an arm against
+    /// the torso), whose triangles the nearest vertex's own do not reach. The fold
+    /// partner's triangle nearest to the point becomes the point's hint, nearer
+    /// answers winning as for the hints beyond the one-ring. Default 0.7; 0 turns it
+    /// off. Measured over 21 runs each of the pants on seven clips, frames with a
+    /// particle deeper than 2 mm: 888 without, 759 / 736 / 744 at 0.5 / 0.7 / 0.85
+    /// (every frame within 1.5 cm), 724 at 0.7 within 1 cm (docs/proximity.md).
+    pub fold_ratio: f32,
+    /// Points outside within this (m) of their nearest vertex look for a fold partner
+    /// on every refresh, the rest with the rotating share that gets hints. Default
+    /// 0.01: cloth resting on the skin. 3 cm did worse (843 deep frames against 759,
+    /// at a ratio of 0.5).
+    pub fold_every_frame_within_m: f32,
 }
 
 impl Default for CacheParams {
@@ -98,6 +115,8 @@ impl Default for CacheParams {
             verify_beyond_m: 0.02,
             exact_within_m: 0.06,
             other_part_within_m: 0.04,
+            fold_ratio: 0.7,
+            fold_every_frame_within_m: 0.01,
         }
     }
 }
@@ -118,6 +137,8 @@ impl CacheParams {
         within("verify_beyond_m", self.verify_beyond_m, 0.0, 10.0, "in [0, 10] m")?;
         within("exact_within_m", self.exact_within_m, 0.0, 1.0, "in [0, 1] m")?;
         within("other_part_within_m", self.other_part_within_m, 0.0, MAX_OTHER_PART_M, "in [0, 0.2] m")?;
+        within("fold_ratio", self.fold_ratio, 0.0, 1.0, "in [0, 1]")?;
+        within("fold_every_frame_within_m", self.fold_every_frame_within_m, 0.0, 1.0, "in [0, 1] m")?;
         if self.max_walk_steps == 0 {
             return Err(ProximityError::Parameter { name: "max_walk_steps", value: 0.0, expected: "at least 1" });
         }
@@ -179,6 +200,9 @@ pub struct NearestCache {
     /// Per body vertex, a label of its body part ([`NearestCache::set_body_parts`]);
     /// empty for none.
     parts: Arc<[u16]>,
+    /// Per body vertex, its position at rest ([`NearestCache::set_rest_positions`]);
+    /// empty for none.
+    rest: Arc<[Vec3]>,
     /// Per point, a triangle beyond its nearest vertex's one-ring that was nearer to
     /// it at the last refresh (`u32::MAX`: none).
     hint: Vec<u32>,
@@ -209,6 +233,7 @@ impl NearestCache {
             alternate: vec![0; n_points],
             other: vec![u32::MAX; n_points],
             parts: Arc::from([]),
+            rest: Arc::from([]),
             hint: vec![u32::MAX; n_points],
             last_triangle: vec![u32::MAX; n_points],
             inside: vec![false; n_points],
@@ -248,6 +273,14 @@ impl NearestCache {
         }
         self.point_neighbors = neighbors;
         Ok(())
+    }
+
+    /// Gives the body's vertex positions at rest, indexed like the body (a region's
+    /// surface keeps the body's indices), for the fold partners of
+    /// [`CacheParams::fold_ratio`]; a pipeline builds the table once and shares it.
+    /// Empty (the default) turns them off.
+    pub fn set_rest_positions(&mut self, rest: Arc<[Vec3]>) {
+        self.rest = rest;
     }
 
     /// Labels each body vertex with its body part (vertices with the same label are on
@@ -472,18 +505,63 @@ impl NearestCache {
         // for every point every frame cost more than the rest of the refresh (0.38 →
         // 0.85 ms for the 300-particle skirt). A hint is only used where it is nearer,
         // so one a few frames old does no harm.
-        for (i, &p) in points.iter().enumerate().filter(|(i, _)| i % period == phase) {
+        // Fold partners: on the same share, and on every refresh for the points resting
+        // on the skin.
+        let folds = self.params.fold_ratio > 0.0 && !self.rest.is_empty();
+        for (i, &p) in points.iter().enumerate() {
+            let scheduled = i % period == phase;
+            let outside = !self.inside[i];
+            let resting = folds && outside && self.last_distance[i] < self.params.fold_every_frame_within_m;
+            if !scheduled && !resting {
+                continue;
+            }
             // Only for points outside at their last track: a point inside is pushed out
             // along the answer it has, and a nearer face found for it sends it out
             // elsewhere. The dance's torn skirt, deepest particle, median of seven runs:
             // 70 mm without hints, 121 mm hinting every point, 83 mm hinting the points
             // outside (the walks are the same either way).
-            self.hint[i] = if self.last_distance[i] < HINT_WITHIN_M && !self.inside[i] {
-                beyond_ring(surface, view, p, self.nearest[i])
+            if !(self.last_distance[i] < HINT_WITHIN_M && outside) {
+                self.hint[i] = u32::MAX;
+                continue;
+            }
+            let v = self.nearest[i];
+            let mut best = if scheduled {
+                beyond_ring(surface, view, p, v)
             } else {
-                u32::MAX
+                // Between the shares, the hint it has, while it is still nearer.
+                let fan = fan_distance2(surface, view, p, v);
+                let h = self.hint[i];
+                let kept = surface.triangles().get(h as usize).map(|_| view.closest_point(surface, h, p).dist2);
+                match kept {
+                    Some(d) if d < fan => (h, d),
+                    _ => (u32::MAX, fan),
+                }
             };
+            if folds && let Some(w) = self.fold_partner(view, p, v, self.last_distance[i]) {
+                for &t in surface.triangles_of(w) {
+                    let d = view.closest_point(surface, t, p).dist2;
+                    if d < best.1 {
+                        best = (t, d);
+                    }
+                }
+            }
+            self.hint[i] = best.0;
         }
+    }
+
+    /// The vertex nearest to `p` (within `distance` + [`FOLD_REACH_M`], `distance`
+    /// being `p`'s to `v`) that the pose has brought nearer to `v` than
+    /// [`CacheParams::fold_ratio`] times their distance at rest: on a sheet of skin
+    /// folded or pressed onto `v`'s.
+    fn fold_partner(&self, view: &BodyView<'_>, p: Vec3, v: u32, distance: f32) -> Option<u32> {
+        let (at, rest_v) = (view.position(v), *self.rest.get(v as usize)?);
+        let ratio2 = self.params.fold_ratio * self.params.fold_ratio;
+        let rest = &self.rest;
+        let reach = distance + FOLD_REACH_M;
+        let near = |w: u32, q: Vec3| {
+            rest.get(w as usize).is_some_and(|&r| (q - at).norm_squared() < ratio2 * (r - rest_v).norm_squared())
+        };
+        self.grid.nearest_within_where(p, reach * reach, near).map(|(w, _)| w)
     }
 
     /// Point `i`'s third hypothesis ([`CacheParams::other_part_within_m`]): the grid's
@@ -709,8 +787,18 @@ fn nearer_of(
 /// the cache agreement is measured within 5 cm.
 const HINT_WITHIN_M: f32 = 0.05;
 
+/// How much farther than its nearest vertex a point looks for a fold partner (m): a
+/// body edge and then some.
+const FOLD_REACH_M: f32 = 0.02;
+
+/// The squared distance from `p` to the nearest triangle around `v`.
+fn fan_distance2(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u32) -> f32 {
+    surface.triangles_of(v).iter().map(|&t| view.closest_point(surface, t, p).dist2).fold(f32::INFINITY, f32::min)
+}
+
 /// The triangle nearest to `p` among those around `v`'s neighbours but not around `v`,
-/// if it is nearer than every triangle around `v`; else `u32::MAX`.
+/// with its squared distance, if it is nearer than every triangle around `v`; else
+/// `u32::MAX` and the distance of those.
 ///
 /// A walk ends at a vertex nearer than its neighbours, but the nearest *face* need not
 /// touch it. On the pants in the walk (CMU 02_01), of the cached closest points more
@@ -718,11 +806,10 @@ const HINT_WITHIN_M: f32 = 0.05;
 /// held the exact one (within 5 mm, or as near within 1 mm) for 57 of 87 (two rings
 /// out: 70); the blouse's misses are mostly on another body part (6 of 67). With the
 /// hint the pants' agreement went 99.85 → 99.93%.
-fn beyond_ring(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u32) -> u32 {
+fn beyond_ring(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u32) -> (u32, f32) {
     let dist2 = |t: u32| view.closest_point(surface, t, p).dist2;
     let own = surface.triangles_of(v);
-    let near = own.iter().map(|&t| dist2(t)).fold(f32::INFINITY, f32::min);
-    let mut best = (u32::MAX, near);
+    let mut best = (u32::MAX, fan_distance2(surface, view, p, v));
     for &w in surface.neighbors(v) {
         for &t in surface.triangles_of(w) {
             if own.contains(&t) {
@@ -734,7 +821,7 @@ fn beyond_ring(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u32) -> u
             }
         }
     }
-    best.0
+    best
 }
 
 /// Neighbour lists for `n` points, all empty.

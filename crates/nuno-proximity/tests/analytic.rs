@@ -377,6 +377,46 @@ fn a_facing_part_nearer_than_three_centimetres_is_another_part_where_parts_are_l
     }
 }
 
+#[test]
+fn a_sheet_folded_onto_the_nearest_vertex_is_found_by_its_rest_distance() {
+    // Skinning folds one sheet of skin onto another (a buttock over the thigh, the hip
+    // crease, an arm pressed to the torso): ball B, coarse, a metre away at rest, then
+    // over fine ball A, its facets passing a few millimetres outside A's surface. A
+    // point resting 4 mm off A is inside B, nearer B's facet than A's surface, yet its
+    // nearest vertex is A's (B's are centimetres apart) and B's triangles are around
+    // none of A's. Other body parts are off, to leave the fold partners alone.
+    let a = uv_sphere(Vec3::zeros(), 0.08, 96, 48);
+    let n_a = a.positions.len();
+    let b = |at: Vec3| uv_sphere(at, 0.0905, 12, 6);
+    let rest = PolyMesh::joined(&[a.clone(), b(Vec3::new(1.0, 0.0, 0.0))]);
+    let folded = PolyMesh::joined(&[a, b(Vec3::zeros())]);
+    let surface = BodySurface::new(&rest).expect("two closed balls");
+    let p = [0.084 * Vec3::new(1.0, 0.2, 0.1).normalize()];
+    let mut truth_oracle = Oracle::new(&surface, &folded.positions).expect("oracle");
+    let truth = truth_oracle.query(p[0]);
+    assert!(truth.inside && truth.distance < 0.004, "the point is inside B, nearer its facet than A: {truth:?}");
+    for folds in [false, true] {
+        let mut cache = NearestCache::new(1, CacheParams { other_part_within_m: 0.0, ..Default::default() });
+        if folds {
+            cache.set_rest_positions(rest.positions.clone().into());
+        }
+        let mut oracle = Oracle::new(&surface, &rest.positions).expect("oracle");
+        let (at_rest, now) = (BodyView::still(&rest.positions), BodyView::still(&folded.positions));
+        cache.update(&surface, &at_rest, &p, &mut oracle, 0);
+        cache.refresh(&surface, &at_rest, &p);
+        // B folds over A; the second refresh is off the rotating share (one point in
+        // four), so only a point resting on the skin looks for fold partners there.
+        cache.update(&surface, &now, &p, &mut oracle, 1);
+        cache.refresh(&surface, &now, &p);
+        assert!((cache.nearest()[0] as usize) < n_a, "the nearest vertex is A's");
+        let c = cache.track(&surface, &now, 0, p[0]);
+        assert_eq!(c.inside, folds, "with rest positions {folds}: {c:?}");
+        if folds {
+            assert!((c.signed_distance + truth.distance).abs() < 1e-4, "the exact answer: {c:?} vs {truth:?}");
+        }
+    }
+}
+
 /// Two balls of 8 cm, like two thighs or a forearm and a hip: A centred at x = −0.1 m,
 /// B at `bx`; the joined mesh and A's vertex count (B's vertices follow A's).
 fn two_balls(bx: f32) -> (PolyMesh, usize) {

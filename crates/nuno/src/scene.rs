@@ -575,10 +575,10 @@ impl Scene {
             _ => None,
         };
         let view = BodyView::still(&rest_positions);
-        let body_parts = body_part_of_vertices(&body);
+        let tables = BodyTables::new(&body);
         let mut built = Vec::new();
         for spec in garments {
-            built.push(build_garment(spec, &body, &surface, &view, &mut oracle, &params, &body_parts)?);
+            built.push(build_garment(spec, &body, &surface, &view, &mut oracle, &params, &tables)?);
         }
         let rest_pose = body.skeleton.rest_pose();
         Ok(Scene {
@@ -833,8 +833,28 @@ fn strongest_joint(body: &Body, v: usize) -> usize {
     (0..4).max_by(|&a, &b| w[a].total_cmp(&w[b])).map_or(0, |k| j[k] as usize)
 }
 
+/// What the garments' caches share of the body, built once per scene: each vertex's
+/// body part ([`NearestCache::set_body_parts`]) and its position at rest
+/// ([`NearestCache::set_rest_positions`]).
+struct BodyTables {
+    parts: Arc<[u16]>,
+    rest: Arc<[Vec3]>,
+}
+
+impl BodyTables {
+    fn new(body: &Body) -> BodyTables {
+        BodyTables { parts: body_part_of_vertices(body), rest: Arc::from(body.skin.rest.positions.as_slice()) }
+    }
+
+    /// Gives `cache` the tables (shared, not copied).
+    fn share_with(&self, cache: &mut NearestCache) {
+        cache.set_body_parts(Arc::clone(&self.parts));
+        cache.set_rest_positions(Arc::clone(&self.rest));
+    }
+}
+
 /// Per body vertex, the body part of the joint that moves it most
-/// ([`body_parts_of_joints`]): one table per scene, which its garments' caches share.
+/// ([`body_parts_of_joints`]).
 fn body_part_of_vertices(body: &Body) -> Arc<[u16]> {
     let part = body_parts_of_joints(&body.skeleton);
     (0..body.skin.rest.n_vertices()).map(|v| part[strongest_joint(body, v)]).collect()
@@ -980,7 +1000,7 @@ fn build_garment(
     view: &BodyView<'_>,
     whole_oracle: &mut Oracle,
     params: &SceneParams,
-    body_parts: &Arc<[u16]>,
+    tables: &BodyTables,
 ) -> Result<Garment, SceneError> {
     let name = spec.name.clone();
     let mesh_err = |source| SceneError::Mesh { garment: name.clone(), source };
@@ -1063,7 +1083,7 @@ fn build_garment(
 
     // Anchors at rest (for following) and attachments.
     let mut cache = cache_at_rest(&surface, view, &x0, &mut oracle, &cage_topology, params)?;
-    cache.set_body_parts(Arc::clone(body_parts));
+    tables.share_with(&mut cache);
     let at_rest: Vec<nuno_proximity::Contact> = (0..n).map(|i| cache.query(&surface, view, i, x0[i])).collect();
     let anchors: Vec<Anchor> =
         at_rest.iter().zip(&x0).map(|(c, &x)| Anchor::record(&surface, view, c.triangle, c.bary, x)).collect();
@@ -1079,7 +1099,7 @@ fn build_garment(
             let surface = whole.region(&rest_keep, &body.skin.rest.positions)?;
             let mut oracle = Oracle::new(&surface, view.current)?;
             let mut cache = cache_at_rest(&surface, view, &x0, &mut oracle, &cage_topology, params)?;
-            cache.set_body_parts(Arc::clone(body_parts));
+            tables.share_with(&mut cache);
             Some(OffForearms { surface, cache, oracle })
         } else {
             forearm_vertex = Vec::new();

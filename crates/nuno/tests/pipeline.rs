@@ -11,16 +11,16 @@
 //! frame. Measured today (docs/pipeline.md): the pencil skirt and the pants in the walk
 //! meet every bound in every run of the spread (the pants since the strain limiter's
 //! 24 passes and the cache's memory of its last triangle: 10.2% before); the long skirt
-//! in the walk the depth bound; the blouse (2.6–4.0 mm, median 3.4, since pinched
-//! cloth goes halfway across the gap that pinches it: 2.9–3.9 mm, median 3.7, before;
-//! 2–3 runs in 21 go 9–20 mm deep in a frame or a few, before and after) misses it
-//! where skinning folds the armpits, where a cuff is pinched against the hip and
-//! where the arm sweeps over cloth resting on the torso, a pencil skirt cannot quite
-//! follow a run's strides in every run of the spread (0.0–8.2 mm, median 1.2), and
-//! the dance tears the long skirt. Strain peaks at 27–66% in the walk for the long
-//! skirt and the blouse (32% at most for the blouse; 48% before the pinch; 90% in one
-//! run of seven at its cuff before its collar hung by its fold), 8.8–10.2% in the run (since
-//! its T-pose is no longer played: 9.3–11.0% before). For skirts the test measures how much more girth the
+//! in the walk the depth bound in six runs of seven (one frame 12.2 mm deep in the
+//! other, since the cache's fold partners); the blouse meets it in this run and in
+//! 9 of 21 (0.0–2.7 mm over the seven of the spread, median 1.4; 2.6–4.0 mm, median
+//! 2.6, before the fold partners; two runs in 21 go 14 mm deep for a frame where the
+//! arm sweeps over cloth resting on the torso), a pencil skirt cannot quite follow a
+//! run's strides in every run of the spread (0.0–8.0 mm, median 0.7), and the dance
+//! tears the long skirt. Strain peaks at 25–62% in the walk for the long skirt and the
+//! blouse (28% at most for the blouse; 32% before the fold partners, 48% before the
+//! pinch), 8.8–8.9% in the run (8.8–10.2% before the fold partners; 9.3–11.0% before
+//! its T-pose stopped being played). For skirts the test measures how much more girth the
 //! legs demand than the skirt has ([`girth_demand`]): over 10% at full stride for the
 //! long skirt in the walk and the pencil skirt in the run, so there the strain bound
 //! cannot be met by a skirt that stays where it hangs. The assertions hold today's

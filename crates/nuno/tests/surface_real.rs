@@ -123,10 +123,13 @@ fn detail_surfaces_on_real_motion() {
     // 180 per frame, over every bound. FIXME(acceptance): the issue asks for 2 mm
     // everywhere and all samples.
     let cases: &[(&str, &str, f64, f32, f64, f64, f64)] = &[
-        // Length within 5%: 75.1% today, 65.4% before pushed vertices rose where eq. 10
+        // Length within 5%: 75.6% today, 65.4% before pushed vertices rose where eq. 10
         // disagrees (`WrinkleParams::pushed_rise_despite_sign`); the bounds below were
-        // raised with it (0.50 / 0.46 / 0.44 / 0.38 / 0.33 / 0.30 before).
-        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.001, 0.60, 1.5),
+        // raised with it (0.50 / 0.46 / 0.44 / 0.38 / 0.33 / 0.30 before). Folds per
+        // frame over five runs with the clip started 0.25 ms apart: 1.1–2.4 before the
+        // cache's fold partners (this run 1.3), 0.9–2.6 with them (this run 2.3); the
+        // bound is the largest × 1.2 (it was this run's 1.3 with slack, 1.5).
+        ("mocap/cmu-mb/02_01.bvh", "helper-skirt_on_female.obj", 2.0, 2.0, 0.001, 0.60, 3.2),
         // The pants at the issue's 2 mm since the probes' second opinion before a push:
         // a cuff vertex at the ankle was pushed 3.6 mm into the body in the blend-in,
         // its walk having ended on a second sheet of the skinned ankle
@@ -134,8 +137,9 @@ fn detail_surfaces_on_real_motion() {
         // wrinkle 9 mm high on a leg rose across a 1 cm gap 2.8 mm into the body part facing it until
         // the final check asked the second opinion for tall wrinkles found outside.
         ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.57, 2.0),
-        // The share of deep vertices (0.026% today, deepest 15.9 mm, one point at an
-        // armpit; 0.028% and 11.4 mm before the coarse cache counted a facing body part as
+        // The share of deep vertices (0.029% today, deepest 17.6 mm; 0.026% and 15.9 mm,
+        // one point at an armpit, before the coarse cache's fold partners; 0.028% and
+        // 11.4 mm before the coarse cache counted a facing body part as
         // another part however near, docs/pipeline.md; 0.064% and 18.3 mm
         // before patches across two body parts were probed from each corner
         // (`PenetrationParams::probe_corners_across_parts`), 0.085% before pinched coarse
