@@ -330,6 +330,13 @@ impl NearestCache {
         &self.other
     }
 
+    /// Per point, its hint: a triangle beyond its nearest vertex's one-ring, or a fold
+    /// partner's, that was nearer to it at the last refresh ([`NearestCache::refresh`];
+    /// `u32::MAX`: none).
+    pub fn hints(&self) -> &[u32] {
+        &self.hint
+    }
+
     /// Forgets every point's hypotheses (nearest vertex, alternate, other part, hint,
     /// last triangle and side): the next update seeds from the oracle, as the first
     /// did. For points that jumped as a whole (a garment put back on the body).

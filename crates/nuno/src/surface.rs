@@ -72,6 +72,10 @@ pub struct BodyContext<'a> {
     /// Per coarse vertex, its cached vertex on another body part near it, `u32::MAX`
     /// where none (`nuno_proximity::NearestCache::other_parts`); empty for none at all.
     pub other_parts: &'a [u32],
+    /// Per coarse vertex, its cached hint triangle (`nuno_proximity::NearestCache::hints`:
+    /// beyond its vertex's one-ring, or on a fold partner's sheet), `u32::MAX` where
+    /// none; empty for none at all.
+    pub hints: &'a [u32],
     /// Per coarse vertex, its distance to the body (m, negative inside) or, far from
     /// it, a lower bound: which coarse faces touch the body.
     pub coarse_distance: &'a [f32],
@@ -108,6 +112,9 @@ struct WalkProbe<'a> {
     /// Per body vertex that seeds a patch (a coarse particle's nearest), that
     /// particle's vertex on another body part (`u32::MAX`: none).
     other_of_seed: &'a [u32],
+    /// Per body vertex that seeds a patch, that particle's hint triangle (`u32::MAX`:
+    /// none).
+    hint_of_seed: &'a [u32],
 }
 
 impl BodyProbe for WalkProbe<'_> {
@@ -130,6 +137,20 @@ impl BodyProbe for WalkProbe<'_> {
         {
             let (end, _) = walk_from(surface, view, p, o, TRACKED_WALK_STEPS);
             c = or_nearer_around(surface, view, p, c, end, test);
+        }
+        // And where it has a hint, a triangle beyond its vertex's one-ring or on a
+        // second sheet of skin folded onto it (`nuno_proximity::CacheParams::fold_ratio`),
+        // around that triangle's nearest corner. The walking blouse's checked detail
+        // vertices deeper than 2 mm, same coarse run: 0.029 → 0.021%; the dance's
+        // 0.056 / 0.062 / 0.075 → 0.055 / 0.059 / 0.071%; no cost measurable in
+        // `table1` (docs/surface.md).
+        if let Some(&t) = self.hint_of_seed.get(fresh as usize)
+            && let Some(&corners) = surface.triangles().get(t as usize)
+            && c.signed_distance > 0.0
+        {
+            let d = |v: u32| (view.position(v) - p).norm_squared();
+            let corner = corners.into_iter().fold(corners[0], |a, b| if d(b) < d(a) { b } else { a });
+            c = or_nearer_around(surface, view, p, c, corner, test);
         }
         *hint = ProbeHint { vertex: c.vertex, triangle: c.triangle };
         ProbeAnswer { signed_distance: c.signed_distance, normal: c.normal }
@@ -177,6 +198,8 @@ pub struct GarmentSurface {
     body_normals: Vec<Vec3>,
     /// Per body vertex, the other-part vertex of the particle it seeds (this frame).
     other_of_seed: Vec<u32>,
+    /// Per body vertex, the hint triangle of the particle it seeds (this frame).
+    hint_of_seed: Vec<u32>,
     stress: Vec<[f32; 6]>,
     last: SurfaceReport,
 }
@@ -205,6 +228,7 @@ impl GarmentSurface {
             coarse_normals,
             body_normals: Vec::new(),
             other_of_seed: Vec::new(),
+            hint_of_seed: Vec::new(),
             stress: Vec::new(),
             last: SurfaceReport::default(),
             pn,
@@ -241,7 +265,21 @@ impl GarmentSurface {
                         }
                     }
                 }
-                let mut probe = WalkProbe { body, normals: &self.body_normals, other_of_seed: &self.other_of_seed };
+                self.hint_of_seed.clear();
+                if !body.hints.is_empty() {
+                    self.hint_of_seed.resize(body.surface.n_vertices(), u32::MAX);
+                    for (&v, &h) in body.nearest.iter().zip(body.hints) {
+                        if let Some(slot) = self.hint_of_seed.get_mut(v as usize) {
+                            *slot = h;
+                        }
+                    }
+                }
+                let mut probe = WalkProbe {
+                    body,
+                    normals: &self.body_normals,
+                    other_of_seed: &self.other_of_seed,
+                    hint_of_seed: &self.hint_of_seed,
+                };
                 self.penetration.run(&self.tess, &self.pn, body.coarse_distance, &mut probe, &self.params.penetration)
             })
             .map_err(refine_err)?;
@@ -253,7 +291,12 @@ impl GarmentSurface {
         .map_err(refine_err)?;
         if let Some(body) = body {
             report.clearance = timed(stats, Stage::Penetration, || {
-                let mut probe = WalkProbe { body, normals: &self.body_normals, other_of_seed: &self.other_of_seed };
+                let mut probe = WalkProbe {
+                    body,
+                    normals: &self.body_normals,
+                    other_of_seed: &self.other_of_seed,
+                    hint_of_seed: &self.hint_of_seed,
+                };
                 let (tess, pn) = (&self.tess, &self.pn);
                 let c =
                     self.penetration.clear(tess, pn, self.wrinkles.heights(), &mut probe, &self.params.penetration)?;
@@ -388,6 +431,49 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_detail_point_is_probed_on_its_particle_s_hint() {
+        // A coarse ball B folded over a fine ball A (a second sheet of skin): the
+        // point 4 mm off A is inside B, whose facet is nearer than A. The patch's
+        // particle is seeded on A's vertex nearest the point; its hint is B's facet.
+        let a = uv_sphere(Vec3::zeros(), 0.08, 96, 48);
+        let na = a.positions.len();
+        let body = PolyMesh::joined(&[a, uv_sphere(Vec3::zeros(), 0.0905, 12, 6)]);
+        let surface = BodySurface::new(&body).expect("two closed balls");
+        let view = BodyView::still(&body.positions);
+        let p = 0.084 * Vec3::new(1.0, 0.2, 0.1).normalize();
+        let truth = Oracle::new(&surface, &body.positions).expect("oracle").query(p);
+        assert!(truth.inside && truth.distance < 0.004, "inside B: {truth:?}");
+        let d = |v: usize| (body.positions[v] - p).norm_squared();
+        let seed = (0..na).min_by(|&x, &y| d(x).total_cmp(&d(y))).expect("A's vertices") as u32;
+        let mut normals = Vec::new();
+        triangle_normals(&surface, &view, &mut normals);
+        let body_context = BodyContext {
+            surface: &surface,
+            view,
+            nearest: &[],
+            other_parts: &[],
+            hints: &[],
+            coarse_distance: &[],
+            inside_test: InsideTest::PseudoNormal,
+            body_travel_m: f32::INFINITY,
+            grid: None,
+            body_parts: &[],
+        };
+        let mut hint_of_seed = vec![u32::MAX; body.positions.len()];
+        hint_of_seed[seed as usize] = truth.triangle;
+        for hinted in [false, true] {
+            let hints = if hinted { &hint_of_seed[..] } else { &[] };
+            let mut probe =
+                WalkProbe { body: body_context, normals: &normals, other_of_seed: &[], hint_of_seed: hints };
+            let answer = probe.probe(p, &mut ProbeHint::at(seed), seed);
+            assert_eq!(answer.signed_distance < 0.0, hinted, "hinted {hinted}: {answer:?}");
+            if hinted {
+                assert!((answer.signed_distance + truth.distance).abs() < 1e-4, "{answer:?} vs {truth:?}");
+            }
+        }
+    }
+
+    #[test]
     fn the_second_opinion_looks_a_body_part_away() {
         // Two body parts: A, coarse (edges ~5 cm), and B, dense, facing it. The point
         // is 1 cm inside one of A's faces and 1.5 cm outside B (radius 5 cm, centred
@@ -424,13 +510,14 @@ mod tests {
             view,
             nearest: &[],
             other_parts: &[],
+            hints: &[],
             coarse_distance: &[],
             inside_test: InsideTest::PseudoNormal,
             body_travel_m: f32::INFINITY,
             grid: Some(&grid),
             body_parts: &[],
         };
-        let mut probe = WalkProbe { body, normals: &normals, other_of_seed: &[] };
+        let mut probe = WalkProbe { body, normals: &normals, other_of_seed: &[], hint_of_seed: &[] };
         let answer = probe.second_opinion(p).expect("the grid holds the body");
         assert!((answer.signed_distance + 0.01).abs() < 1e-3, "1 cm inside A: {answer:?}");
         assert!(answer.normal.dot(&out) > 0.99, "A's face normal: {answer:?}");

@@ -137,7 +137,8 @@ fn detail_surfaces_on_real_motion() {
         // wrinkle 9 mm high on a leg rose across a 1 cm gap 2.8 mm into the body part facing it until
         // the final check asked the second opinion for tall wrinkles found outside.
         ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.57, 2.0),
-        // The share of deep vertices (0.029% today, deepest 17.6 mm; 0.026% and 15.9 mm,
+        // The share of deep vertices (0.021% today, deepest 17.5 mm; 0.029% before the
+        // probes looked at the particle's hint, on the same coarse run; 0.026% and 15.9 mm,
         // one point at an armpit, before the coarse cache's fold partners; 0.028% and
         // 11.4 mm before the coarse cache counted a facing body part as
         // another part however near, docs/pipeline.md; 0.064% and 18.3 mm
