@@ -430,6 +430,23 @@ mod tests {
 
     use super::*;
 
+    /// The body as a probe sees it with no garment: no cached vertices, parts or
+    /// hints, every reachable point probed.
+    fn bare_body<'a>(surface: &'a BodySurface, view: BodyView<'a>, grid: Option<&'a VertexGrid>) -> BodyContext<'a> {
+        BodyContext {
+            surface,
+            view,
+            nearest: &[],
+            other_parts: &[],
+            hints: &[],
+            coarse_distance: &[],
+            inside_test: InsideTest::PseudoNormal,
+            body_travel_m: f32::INFINITY,
+            grid,
+            body_parts: &[],
+        }
+    }
+
     #[test]
     fn a_detail_point_is_probed_on_its_particle_s_hint() {
         // A coarse ball B folded over a fine ball A (a second sheet of skin): the
@@ -447,18 +464,7 @@ mod tests {
         let seed = (0..na).min_by(|&x, &y| d(x).total_cmp(&d(y))).expect("A's vertices") as u32;
         let mut normals = Vec::new();
         triangle_normals(&surface, &view, &mut normals);
-        let body_context = BodyContext {
-            surface: &surface,
-            view,
-            nearest: &[],
-            other_parts: &[],
-            hints: &[],
-            coarse_distance: &[],
-            inside_test: InsideTest::PseudoNormal,
-            body_travel_m: f32::INFINITY,
-            grid: None,
-            body_parts: &[],
-        };
+        let body_context = bare_body(&surface, view, None);
         let mut hint_of_seed = vec![u32::MAX; body.positions.len()];
         hint_of_seed[seed as usize] = truth.triangle;
         for hinted in [false, true] {
@@ -505,18 +511,7 @@ mod tests {
         assert!(v as usize >= na && d2.sqrt() < SECOND_OPINION_REACH_M, "the nearest vertex is B's: {v}");
         let mut normals = Vec::new();
         triangle_normals(&surface, &view, &mut normals);
-        let body = BodyContext {
-            surface: &surface,
-            view,
-            nearest: &[],
-            other_parts: &[],
-            hints: &[],
-            coarse_distance: &[],
-            inside_test: InsideTest::PseudoNormal,
-            body_travel_m: f32::INFINITY,
-            grid: Some(&grid),
-            body_parts: &[],
-        };
+        let body = bare_body(&surface, view, Some(&grid));
         let mut probe = WalkProbe { body, normals: &normals, other_of_seed: &[], hint_of_seed: &[] };
         let answer = probe.second_opinion(p).expect("the grid holds the body");
         assert!((answer.signed_distance + 0.01).abs() < 1e-3, "1 cm inside A: {answer:?}");
