@@ -392,7 +392,7 @@ fn a_sheet_folded_onto_the_nearest_vertex_is_found_by_its_rest_distance() {
     let folded = PolyMesh::joined(&[a, b(Vec3::zeros())]);
     let surface = BodySurface::new(&rest).expect("two closed balls");
     let p = [0.084 * Vec3::new(1.0, 0.2, 0.1).normalize()];
-    let mut truth_oracle = Oracle::new(&surface, &folded.positions).expect("oracle");
+    let truth_oracle = Oracle::new(&surface, &folded.positions).expect("oracle");
     let truth = truth_oracle.query(p[0]);
     assert!(truth.inside && truth.distance < 0.004, "the point is inside B, nearer its facet than A: {truth:?}");
     for folds in [false, true] {
