@@ -122,9 +122,11 @@ const COLLAR_MIN_RISE_M: f32 = 0.005;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BlowUpFallback {
     /// Put the garment back on the body in its rest shape, each particle where its
-    /// rest anchor ([`Garment::rest_anchors`]) places it on this frame's body and
-    /// moving with it, and go on (default): a pop of one frame, counted in
-    /// [`FrameStats::restarts`] and warned of, instead of the end of the run.
+    /// rest anchor ([`Garment::rest_anchors`]) places it on the body at the frame's
+    /// start and moving with it, strain-limited, and step the frame again from there
+    /// (default; should that fail too, the garment is placed at the frame's end and
+    /// collided once): a pop of one frame, counted in [`FrameStats::restarts`] and
+    /// warned of, instead of the end of the run.
     #[default]
     Restart,
     /// End the frame with the error ([`SceneError::Coarse`]), as before this existed.
