@@ -5,8 +5,9 @@
 //! The failure is forced on real data: the shared pants in the CMU 02_01 walk with a
 //! safety net set tight, no halving of the substep allowed and a speed limit of 4 m/s,
 //! under the 4.1–4.3 m/s their fastest particles reach in the walk. (The real case is
-//! rare and chaotic: the tights shredded by the CMU 05_06 cartwheel, in a few runs of
-//! forty; `cargo xtask survey` counts it.)
+//! rare and chaotic: the tights shredded by the CMU 05_06 cartwheel, 3 runs of 40 in
+//! the twelfth session; `cargo xtask survey` counts restarts, and had three before
+//! the cache's fold partners moved those runs' trajectories, none after.)
 
 use nuno::body::bvh::Bvh;
 use nuno::coarse::{BlowUpLimits, CoarseError};
