@@ -57,7 +57,10 @@ fn measure(clip_file: &str, frames: std::ops::Range<usize>, step: usize, period:
     let mut points = vec![Vec3::zeros(); samples.len()];
     let mut paper =
         NearestCache::new(points.len(), CacheParams { inside_test: InsideTest::BehindAllFaces, ..Default::default() });
+    // The cache as the pipeline runs it: with the body's rest positions, for its fold
+    // partners (`CacheParams::fold_ratio`).
     let mut pseudo = NearestCache::new(points.len(), CacheParams { refresh_period: period, ..Default::default() });
+    pseudo.set_rest_positions(body.skin.rest.positions.clone().into());
     let mut oracle: Option<Oracle> = None;
     let mut rates = Rates {
         queries: 0,
@@ -182,14 +185,16 @@ fn cache_agrees_with_the_oracle_on_real_poses() {
                 pct(wrong, n)
             );
         }
-        // Measured (docs/proximity.md): the pseudo-normal test has 7–18% of the paper's
-        // wrong-side rate; with the refresh's exact nearest vertex (`VertexGrid`) the
-        // closest point is within 5 mm of the oracle's for 99.6–99.7% of this
+        // Measured (docs/proximity.md): the pseudo-normal test has 2.0–3.8% of the
+        // paper's wrong-side rate with the fold partners (5–15% without them); the
+        // closest point is within 5 mm of the oracle's for 99.82–99.88% of this
         // adversarial set (points 0–3 cm off every body vertex, many between body
-        // parts; walks and landmark restarts alone: 95.4–97.6%), and the distance within
-        // 1 mm for 99.8–99.9% of the points outside (96.2–97.9%).
+        // parts; 99.74–99.80% without the fold partners, 95.4–97.6% with walks and
+        // landmark restarts alone), and the distance within 1 mm for 99.96–99.98% of
+        // the points outside (99.80–99.96%; 96.2–97.9%). Without the fold partners the
+        // walk (02_01) fails each of the three bounds below.
         assert!(
-            4 * r.wrong_side_pseudo <= r.wrong_side_paper,
+            10 * r.wrong_side_pseudo <= r.wrong_side_paper,
             "pseudo-normal test: {} vs paper {}",
             r.wrong_side_pseudo,
             r.wrong_side_paper
@@ -208,9 +213,9 @@ fn cache_agrees_with_the_oracle_on_real_poses() {
         assert_eq!((side, nearer), (0, 0), "{clip}: tracked answers of the other side or nearer (of {n})");
         assert!(off_01 * 100 <= n && off_1 * 2000 <= n, "{clip}: tracked answers off the full one: {:?}", r.tracked);
         let (n, _, _, dist_ok) = r.bands[0];
-        assert!(dist_ok as f64 >= 0.995 * n as f64, "{clip}: outside distance within 1 mm for only {dist_ok} of {n}");
+        assert!(dist_ok as f64 >= 0.999 * n as f64, "{clip}: outside distance within 1 mm for only {dist_ok} of {n}");
         assert!(
-            r.closest_within_5mm as f64 >= 0.994 * r.queries as f64,
+            r.closest_within_5mm as f64 >= 0.9975 * r.queries as f64,
             "{clip}: closest point within 5 mm for only {} of {}",
             r.closest_within_5mm,
             r.queries
