@@ -545,12 +545,7 @@ impl NearestCache {
                 }
             };
             if folds && let Some(w) = self.fold_partner(view, p, v, self.last_distance[i]) {
-                for &t in surface.triangles_of(w) {
-                    let d = view.closest_point(surface, t, p).dist2;
-                    if d < best.1 {
-                        best = (t, d);
-                    }
-                }
+                best = nearest_triangle(surface, view, p, surface.triangles_of(w).iter().copied(), best);
             }
             self.hint[i] = best.0;
         }
@@ -798,9 +793,27 @@ const HINT_WITHIN_M: f32 = 0.05;
 /// body edge and then some.
 const FOLD_REACH_M: f32 = 0.02;
 
+/// Of `triangles`, the one nearest to `p` with its squared distance, if nearer than
+/// `best` (a triangle, or `u32::MAX`, and its squared distance); else `best`.
+fn nearest_triangle(
+    surface: &BodySurface,
+    view: &BodyView<'_>,
+    p: Vec3,
+    triangles: impl IntoIterator<Item = u32>,
+    mut best: (u32, f32),
+) -> (u32, f32) {
+    for t in triangles {
+        let d = view.closest_point(surface, t, p).dist2;
+        if d < best.1 {
+            best = (t, d);
+        }
+    }
+    best
+}
+
 /// The squared distance from `p` to the nearest triangle around `v`.
 fn fan_distance2(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u32) -> f32 {
-    surface.triangles_of(v).iter().map(|&t| view.closest_point(surface, t, p).dist2).fold(f32::INFINITY, f32::min)
+    nearest_triangle(surface, view, p, surface.triangles_of(v).iter().copied(), (u32::MAX, f32::INFINITY)).1
 }
 
 /// The triangle nearest to `p` among those around `v`'s neighbours but not around `v`,
@@ -814,19 +827,11 @@ fn fan_distance2(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u32) ->
 /// out: 70); the blouse's misses are mostly on another body part (6 of 67). With the
 /// hint the pants' agreement went 99.85 → 99.93%.
 fn beyond_ring(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, v: u32) -> (u32, f32) {
-    let dist2 = |t: u32| view.closest_point(surface, t, p).dist2;
     let own = surface.triangles_of(v);
     let mut best = (u32::MAX, fan_distance2(surface, view, p, v));
     for &w in surface.neighbors(v) {
-        for &t in surface.triangles_of(w) {
-            if own.contains(&t) {
-                continue;
-            }
-            let d = dist2(t);
-            if d < best.1 {
-                best = (t, d);
-            }
-        }
+        let beyond = surface.triangles_of(w).iter().copied().filter(|t| !own.contains(t));
+        best = nearest_triangle(surface, view, p, beyond, best);
     }
     best
 }

@@ -1266,20 +1266,9 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
     let view = BodyView { current: body_cur, previous: body_prev, blend: 1.0 };
     let mut stats = FrameStats::default();
     let reseeds_before = g.cache.stats().reseeds;
-    let surface = &g.collision_surface;
-    timed(&mut stats, Stage::Proximity, || {
-        // The frame's start from one buffer: the same positions as blend 0, to
-        // the bit, at half the loads.
-        let start = BodyView::still(body_prev);
-        let x = &g.cloth.state().x;
-        g.cache.update(surface, &start, x, &mut g.oracle, frame.epoch);
-        g.cache.refresh(surface, &start, x);
-        if let Some(off) = g.off_forearms.as_mut() {
-            off.cache.update(&off.surface, &start, x, &mut off.oracle, frame.epoch);
-            off.cache.refresh(&off.surface, &start, x);
-        }
-        distance_bounds(&g.cache, surface, &start, x, g.longest_edge, &mut g.distance_bound);
-    });
+    // The frame's start from one buffer: the same positions as blend 0, to the bit, at
+    // half the loads.
+    timed(&mut stats, Stage::Proximity, || update_proximity(g, &BodyView::still(body_prev), frame.epoch));
     g.follow_weight.clear();
     g.follow_weight.extend(g.anchors.iter().map(|a| params.follow.weight(a.distance())));
     g.kinematic.clear();
@@ -1359,6 +1348,20 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
     Ok(stats)
 }
 
+/// Garment `g`'s caches brought to its particles on the body as `view` shows it (the
+/// walks, the refresh, and seeds from the oracles fitted for `epoch` where a cache was
+/// reset), then its distance bounds.
+fn update_proximity(g: &mut Garment, view: &BodyView<'_>, epoch: u64) {
+    let (surface, x) = (&g.collision_surface, &g.cloth.state().x);
+    g.cache.update(surface, view, x, &mut g.oracle, epoch);
+    g.cache.refresh(surface, view, x);
+    if let Some(off) = g.off_forearms.as_mut() {
+        off.cache.update(&off.surface, view, x, &mut off.oracle, epoch);
+        off.cache.refresh(&off.surface, view, x);
+    }
+    distance_bounds(&g.cache, surface, view, x, g.longest_edge, &mut g.distance_bound);
+}
+
 /// Garment `g`'s coarse step through the frame, with the body hook (collision,
 /// following, attachments).
 fn coarse_step(g: &mut Garment, frame: &FrameInputs<'_>, stats: &mut FrameStats) -> Result<StepReport, CoarseError> {
@@ -1432,24 +1435,19 @@ fn restart(g: &mut Garment, frame: &FrameInputs<'_>, at_start: bool) -> Result<(
     let x: Vec<Vec3> = g.rest_anchors.iter().map(|a| a.place(surface, &at)).collect();
     let v = g.rest_anchors.iter().map(|a| (a.place(surface, &end) - a.place(surface, &start)) / frame.dt_s).collect();
     g.cloth.restart(State { x, v }, dt)?;
-    let x = &g.cloth.state().x;
     // Seeded on the body where the particles are placed; the oracle, fitted to that
     // pose, forgets the frame it was fitted for unless that is the frame's end.
     g.cache.reset();
-    g.cache.update(surface, &at, x, &mut g.oracle, frame.epoch);
-    g.cache.refresh(surface, &at, x);
-    if at_start {
-        g.oracle.forget_fit();
-    }
     if let Some(off) = g.off_forearms.as_mut() {
         off.cache.reset();
-        off.cache.update(&off.surface, &at, x, &mut off.oracle, frame.epoch);
-        off.cache.refresh(&off.surface, &at, x);
-        if at_start {
+    }
+    update_proximity(g, &at, frame.epoch);
+    if at_start {
+        g.oracle.forget_fit();
+        if let Some(off) = g.off_forearms.as_mut() {
             off.oracle.forget_fit();
         }
     }
-    distance_bounds(&g.cache, surface, &at, x, g.longest_edge, &mut g.distance_bound);
     g.anchors.clone_from(&g.rest_anchors);
     if let Some(ds) = g.detail_surface.as_mut() {
         ds.reset();

@@ -104,6 +104,22 @@ const SECOND_OPINION_REACH_M: f32 = 0.05;
 /// may hold the frame's start.
 const SECOND_OPINION_WALK_STEPS: u32 = 8;
 
+/// Per body vertex that seeds a patch (a coarse particle's cached nearest vertex), that
+/// particle's entry of `per_particle` into `out` (`u32::MAX` elsewhere); `out` empty
+/// where `per_particle` is.
+fn by_seed(body: &BodyContext<'_>, per_particle: &[u32], out: &mut Vec<u32>) {
+    out.clear();
+    if per_particle.is_empty() {
+        return;
+    }
+    out.resize(body.surface.n_vertices(), u32::MAX);
+    for (&v, &value) in body.nearest.iter().zip(per_particle) {
+        if let Some(slot) = out.get_mut(v as usize) {
+            *slot = value;
+        }
+    }
+}
+
 /// Probes the body by short walks from the coarse particles' cached vertices.
 struct WalkProbe<'a> {
     body: BodyContext<'a>,
@@ -256,24 +272,8 @@ impl GarmentSurface {
         if let Some(body) = body {
             report.penetration = timed(stats, Stage::Penetration, || {
                 triangle_normals(body.surface, &body.view, &mut self.body_normals);
-                self.other_of_seed.clear();
-                if !body.other_parts.is_empty() {
-                    self.other_of_seed.resize(body.surface.n_vertices(), u32::MAX);
-                    for (&v, &o) in body.nearest.iter().zip(body.other_parts) {
-                        if let Some(slot) = self.other_of_seed.get_mut(v as usize) {
-                            *slot = o;
-                        }
-                    }
-                }
-                self.hint_of_seed.clear();
-                if !body.hints.is_empty() {
-                    self.hint_of_seed.resize(body.surface.n_vertices(), u32::MAX);
-                    for (&v, &h) in body.nearest.iter().zip(body.hints) {
-                        if let Some(slot) = self.hint_of_seed.get_mut(v as usize) {
-                            *slot = h;
-                        }
-                    }
-                }
+                by_seed(&body, body.other_parts, &mut self.other_of_seed);
+                by_seed(&body, body.hints, &mut self.hint_of_seed);
                 let mut probe = WalkProbe {
                     body,
                     normals: &self.body_normals,
