@@ -1349,15 +1349,22 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
 }
 
 /// Garment `g`'s caches brought to its particles on the body as `view` shows it (the
-/// walks, the refresh, and seeds from the oracles fitted for `epoch` where a cache was
-/// reset), then its distance bounds.
+/// walks, the refresh, and seeds from the oracles where a cache is unseeded), then its
+/// distance bounds.
+///
+/// A cache seeds from an oracle fitted to `view`, which is not the frame's end (the
+/// pose `Scene::penetration` measures on, by epoch); so the oracles forget which
+/// epoch they were fitted for, and the next measure refits them. Nothing has fitted
+/// them for this frame's epoch before the proximity stage, so this costs no refit.
 fn update_proximity(g: &mut Garment, view: &BodyView<'_>, epoch: u64) {
     let (surface, x) = (&g.collision_surface, &g.cloth.state().x);
     g.cache.update(surface, view, x, &mut g.oracle, epoch);
     g.cache.refresh(surface, view, x);
+    g.oracle.forget_fit();
     if let Some(off) = g.off_forearms.as_mut() {
         off.cache.update(&off.surface, view, x, &mut off.oracle, epoch);
         off.cache.refresh(&off.surface, view, x);
+        off.oracle.forget_fit();
     }
     distance_bounds(&g.cache, surface, view, x, g.longest_edge, &mut g.distance_bound);
 }
@@ -1435,19 +1442,12 @@ fn restart(g: &mut Garment, frame: &FrameInputs<'_>, at_start: bool) -> Result<(
     let x: Vec<Vec3> = g.rest_anchors.iter().map(|a| a.place(surface, &at)).collect();
     let v = g.rest_anchors.iter().map(|a| (a.place(surface, &end) - a.place(surface, &start)) / frame.dt_s).collect();
     g.cloth.restart(State { x, v }, dt)?;
-    // Seeded on the body where the particles are placed; the oracle, fitted to that
-    // pose, forgets the frame it was fitted for unless that is the frame's end.
+    // Seeded on the body where the particles are placed.
     g.cache.reset();
     if let Some(off) = g.off_forearms.as_mut() {
         off.cache.reset();
     }
     update_proximity(g, &at, frame.epoch);
-    if at_start {
-        g.oracle.forget_fit();
-        if let Some(off) = g.off_forearms.as_mut() {
-            off.oracle.forget_fit();
-        }
-    }
     g.anchors.clone_from(&g.rest_anchors);
     if let Some(ds) = g.detail_surface.as_mut() {
         ds.reset();
