@@ -28,11 +28,14 @@
 //!    Where eq. 10's sum disagrees with the missing length, the paper leaves the
 //!    vertex where it is; a pushed one rises by eq. 12's step instead
 //!    ([`WrinkleParams::pushed_rise_despite_sign`]: eq. 10's force differences froze
-//!    the middle of a squeeze on real garments).
+//!    the middle of a squeeze on real garments). The missing length of a detail
+//!    vertex on a compressed coarse edge is that edge's own, and inside a coarse
+//!    triangle a blend of its edges' ([`WrinkleParams::deficit_along_edges`]); the
+//!    paper's per-vertex mean let a short edge sit beside one whose wrinkles overshoot.
 //! 4. **Penetration (M8)**: the floors from `nuno-refine` (`h ≥ floor`).
 //! 5. **Constraints (M12)** in the paper's order: `h ≥ 0`; no detail edge longer than
-//!    its rest length plus [`WrinkleParams::stretch_allowance`] (the gap closes from
-//!    both ends); `h = 0` inside coarse faces whose edges are all stretched — judged
+//!    the longer of its rest and base lengths plus [`WrinkleParams::stretch_allowance`]
+//!    (the gap closes from both ends); `h = 0` inside coarse faces whose edges are all stretched — judged
 //!    on the PN base surface, not the wrinkled one, which would flicker — and on a
 //!    stretched edge between two such faces. None lowers a vertex below its
 //!    penetration floor. A vertex whose PN normal vanished (every coarse face around

@@ -18,13 +18,34 @@ pub struct WrinkleParams {
     pub limit_by_force: bool,
     /// Keep coarse vertices at `h = 0`. Default true (see the crate docs).
     pub pin_coarse: bool,
-    /// Detail edges may be this much longer than at rest before M12 lowers the higher
-    /// end (fraction). Default 0.02. With 0 ("no stretching" to the letter) any height
-    /// difference across an unstrained direction is forbidden, and the slowest-rising
-    /// vertex of a line pins the whole line: the compressed-strip scene stays flat. 2%
-    /// lets a 6-segment wrinkle vary by a fifth of an edge across the fold direction
-    /// and stays well under the coarse strain limit (8%).
+    /// M12's "no stretching": a detail edge may be this much longer than the longer of
+    /// its rest length and its PN base length before M12 closes the height gap across
+    /// it (fraction; see [`WrinkleParams::allowance_over_base`]). Default 0.05.
+    ///
+    /// With 0 ("no stretching" to the letter) any height difference across an
+    /// unstrained direction is forbidden, and the slowest-rising vertex of a line pins
+    /// the whole line: the compressed-strip scene stays flat. Where the cloth is
+    /// stretched one way and squeezed the other (a skirt hanging from the hips), the
+    /// squeezed edges' wrinkles lean on vertices across the stretched direction, and a
+    /// limit of the base length there holds them down. Measured on the six real-data
+    /// runs (`crates/nuno/tests/surface_real.rs`, the share of compressed coarse-edge
+    /// samples within 5% of rest, walk skirt / pants / blouse): 2% 84.2 / 82.2 /
+    /// 71.9%, 3% 85.3 / 84.7 / 74.1%, 5% 86.7 / 87.0 / 77.3%, 8% 87.5 / 89.5 / 80.2%.
+    /// 5% takes most of the gain; beyond it a detail edge would stretch as far as the
+    /// coarse strain limit (8%) lets the cloth itself. Below it the elbow scene's
+    /// stretched outer side rises (1.5 / 1.7 / 1.0 mm at 2 / 3 / 4%, none from 5% up):
+    /// not wrinkles of its own (it is pulled, `vf < 0`) but M12's ramp down from the
+    /// inner side's 15 mm wrinkles, which lifts the low ends of overlong edges; a
+    /// detail edge 2% long may drop by a fifth of its length, 5% by a third.
     pub stretch_allowance: f32,
+    /// M12's limit is `stretch_allowance` over the longer of rest and PN base length
+    /// (true, the default), or the longer of `stretch_allowance` over rest and the base
+    /// length (false, the rule before: no height difference at all across an edge whose
+    /// cloth is stretched further than the allowance). With the deficits along edges
+    /// ([`WrinkleParams::deficit_along_edges`]) and 2%, the walking skirt's, pants' and
+    /// blouse's compressed-edge samples within 5% of rest went 79.2 → 84.2%, 75.3 →
+    /// 82.2% and 67.9 → 71.9%.
+    pub allowance_over_base: bool,
     /// Passes of the edge-length constraint per frame. Default 2: a tent of heights
     /// settles in a few frames; more passes cost ~15 µs each on a 10,900-vertex garment.
     pub length_passes: u32,
@@ -58,6 +79,23 @@ pub struct WrinkleParams {
     /// from 4.3% to 2.3% short. Pulled vertices still follow eq. 11 to the letter,
     /// and M12 still bounds every detail edge.
     pub pushed_rise_despite_sign: bool,
+    /// M10.2, a detail vertex's `ΔL_required`: on a coarse edge whose cloth is
+    /// compressed (PN base arc shorter than rest), that edge's own `ΔLE` (eq. 8); inside
+    /// a coarse triangle, a blend of its three edges' values, edge (i, j) weighted by
+    /// the barycentric product `b_i b_j` (its own `ΔLE` where compressed, the plain
+    /// interpolation of its ends' means where stretched), so that the blend meets each
+    /// edge's value on it (true, the default). False: the per-vertex mean of M10.2
+    /// interpolated plainly everywhere (the paper's reading).
+    ///
+    /// The per-vertex mean lets an edge that is still short sit beside one whose
+    /// wrinkles overshoot: the mean at their shared vertex is near zero, and neither
+    /// moves. Counted on the long skirt in CMU 02_01 with the last pose held, the
+    /// compressed edges still over 5% short had vertex means of −0.1 to 0.9 mm against
+    /// their own deficits of 2–3 mm. With this rule the compressed-edge samples within
+    /// 5% of rest went 75.6 → 79.2% (skirt), 71.3 → 75.3% (pants), 64.0 → 67.9%
+    /// (blouse) in the walk and 54.2 → 61.3%, 48.5 → 54.9%, 47.9 → 53.7% in the dance
+    /// (with M12's rule before [`WrinkleParams::allowance_over_base`]).
+    pub deficit_along_edges: bool,
     /// The fold guard (ours, after M12): a displaced detail triangle keeps at least this
     /// fraction of its PN base area, measured along the base triangle's normal, or its
     /// heights are lowered towards their floors until it does. `None` turns the guard
@@ -83,11 +121,13 @@ impl Default for WrinkleParams {
             k_outplane: 1.0,
             limit_by_force: true,
             pin_coarse: true,
-            stretch_allowance: 0.02,
+            stretch_allowance: 0.05,
+            allowance_over_base: true,
             length_passes: 2,
             h_normal_m: 0.004,
             deficit_from_compressed: true,
             pushed_rise_despite_sign: true,
+            deficit_along_edges: true,
             min_area_ratio: Some(0.1),
         }
     }
@@ -448,15 +488,38 @@ impl Wrinkles {
                 *d / self.vertex_edges[v].max(1) as f32
             };
         }
-        // M10.2: plain (barycentric) interpolation onto the detail vertices.
+        // M10.2: onto the detail vertices, along the edges or plainly (barycentric).
+        let per_segment = tess.segments() as usize - 1;
+        let on_edges = tess.n_coarse()..tess.n_coarse() + tess.edges().len() * per_segment;
         for d in 0..nd {
             let (t, l) = tess.owner(d);
-            self.dl_required[d] = if t == u32::MAX {
-                self.vertex_deficit.get(d).copied().unwrap_or(0.0)
+            if t == u32::MAX {
+                self.dl_required[d] = self.vertex_deficit.get(d).copied().unwrap_or(0.0);
+                continue;
+            }
+            let b = tess.barycentric(l as usize);
+            let tri = tess.triangles()[t as usize];
+            // The corners' means, interpolated over corners `k` (all three: plainly).
+            let plain = |k: &[usize]| k.iter().map(|&k| b[k] * self.vertex_deficit[tri[k] as usize]).sum::<f32>();
+            self.dl_required[d] = if !params.deficit_along_edges || d < tess.n_coarse() {
+                plain(&[0, 1, 2])
+            } else if on_edges.contains(&d) {
+                let e = (d - on_edges.start) / per_segment;
+                if self.base_stretched[e] { plain(&[0, 1, 2]) } else { self.edge_deficit[e] }
             } else {
-                let b = tess.barycentric(l as usize);
-                let tri = tess.triangles()[t as usize];
-                (0..3).map(|k| b[k] * self.vertex_deficit[tri[k] as usize]).sum()
+                let (mut sum, mut weight) = (0.0f32, 0.0f32);
+                for (k, e) in tess.triangle_edges(t as usize).into_iter().enumerate() {
+                    let (i, j) = (k, (k + 1) % 3);
+                    let w = b[i] * b[j];
+                    let value = if self.base_stretched[e as usize] {
+                        plain(&[i, j]) / (b[i] + b[j])
+                    } else {
+                        self.edge_deficit[e as usize]
+                    };
+                    sum += w * value;
+                    weight += w;
+                }
+                sum / weight
             };
         }
 
@@ -526,8 +589,12 @@ impl Wrinkles {
                 // Squared lengths: most edges fit (three in four on the long skirt), and
                 // those need no square root.
                 let base2 = (ps[a] - ps[b]).norm_squared();
-                let allowed = self.rest_detail[e] * (1.0 + params.stretch_allowance);
-                let limit2 = (allowed * allowed).max(base2);
+                let (rest, over) = (self.rest_detail[e], 1.0 + params.stretch_allowance);
+                let limit2 = if params.allowance_over_base {
+                    (rest * rest).max(base2) * (over * over)
+                } else {
+                    (rest * over * rest * over).max(base2)
+                };
                 if (pa - pb).norm_squared() <= limit2 * ((1.0 + 1e-5) * (1.0 + 1e-5)) {
                     continue;
                 }
@@ -677,9 +744,13 @@ struct FoldGuard {
 /// Passes of the fold guard per frame. Lowering a triangle's corners can fold a
 /// neighbour that shares one; the later passes look only at those neighbours. Measured
 /// on the strip squeezed inside a trough 2 cm in radius (`tests/wrinkle_scenes.rs`):
-/// 90 folded triangles without the guard, 4 after one pass, none after two; the third
-/// is margin, and costs nothing where the second found nothing to lower.
-const FOLD_PASSES: u32 = 3;
+/// 90 folded triangles without the guard, 4 after one pass, none after two (before
+/// M12's allowance over the base, `WrinkleParams::allowance_over_base`). Since: 28
+/// without the guard, and after 240 frames with 1 / 2 / 3 / 4 passes 9 / 2 / 3 / 0
+/// (heights carry over frames, so fewer passes per frame need not leave fewer folds);
+/// 8 leaves a margin, and a pass costs only the neighbours of what the last one
+/// lowered.
+const FOLD_PASSES: u32 = 8;
 
 impl FoldGuard {
     fn new(tess: &Tessellation) -> FoldGuard {

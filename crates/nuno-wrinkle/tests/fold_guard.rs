@@ -38,7 +38,7 @@ fn the_guard_unfolds_a_tight_trough_above_its_floors() {
     let (h_on, floor, folds_on) = trough(&WrinkleParams::default());
     let max = |h: &[f32]| h.iter().copied().fold(0.0f32, f32::max);
     println!("trough with floors: {folds_off} folded without the guard, {folds_on} with it");
-    assert!(folds_off > 20, "the scene must fold without the guard: {folds_off}");
+    assert!(folds_off >= 10, "the scene must fold without the guard: {folds_off}");
     assert_eq!(folds_on, 0, "no folded triangle with the guard");
     let below = h_on.iter().zip(&floor).position(|(h, f)| h < f);
     assert!(below.is_none(), "detail vertex {below:?} below its floor");

@@ -98,6 +98,10 @@ fn crumpled_rim(scene: &mut Scene) -> usize {
 /// carried the bodice through the fold, the cloth below sagged onto the collar's short
 /// cage edges and the surface stage raised a crumpled rim around the neck (101 detail
 /// vertices 3–7 mm high). `Attachment::Auto` attaches the fold too (22 such vertices).
+/// Since M12's allowance over the base (`nuno::wrinkle::WrinkleParams::
+/// allowance_over_base`) the rest pose's slight squeeze rises into wrinkles more
+/// readily everywhere (over the whole blouse, detail vertices 3 mm or more high 316 →
+/// 677, the highest 7.0 → 7.7 mm): 75 with the fold attached, 197 by the edge alone.
 #[test]
 fn a_turned_down_collar_hangs_by_its_fold() {
     let name = "blouse_longsleeve_on_female.obj";
@@ -130,8 +134,9 @@ fn a_turned_down_collar_hangs_by_its_fold() {
     eprintln!(
         "detail vertices of the top 6 cm 3 mm or more high: {with_fold} (fold attached), {by_edge_only} (edge only)"
     );
-    assert!(with_fold < 45, "{with_fold} vertices of the collar's rim crumpled");
-    assert!(by_edge_only > 80, "the crumple this guards against: only {by_edge_only} vertices with the edge attached");
+    assert!(with_fold < 100, "{with_fold} vertices of the collar's rim crumpled");
+    assert!(with_fold * 2 < by_edge_only, "attaching the fold crumples less: {with_fold} against {by_edge_only}");
+    assert!(by_edge_only > 150, "the crumple this guards against: only {by_edge_only} vertices with the edge attached");
 }
 
 /// Frames of the whole walk (blend-in and clip) that end with a spring of the T-shirt

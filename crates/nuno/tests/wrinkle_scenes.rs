@@ -309,7 +309,8 @@ fn a_still_compressed_strip_settles() {
         change.len()
     );
     assert!(max < 1e-3 && mean < 1e-5, "heights still move: max {max} m, mean {mean} m");
-    // Today 8 of 637 keep a 0.6 mm two-frame cycle (docs/surface.md).
+    // Today none of 637 moves over 0.1 mm (8 kept a 0.6 mm two-frame cycle before the
+    // deficits along edges, docs/surface.md).
     assert!(moving * 50 < change.len(), "{moving} vertices still moving");
 }
 
@@ -327,15 +328,27 @@ fn a_strip_squeezed_one_way_and_pulled_the_other_still_wrinkles() {
         let s = check(&mesh, &Material::default(), &x, frames, wrinkle);
         centre_arc(&mesh, &s, s.positions())
     };
-    let paper = arc(WrinkleParams { deficit_from_compressed: false, ..Default::default() });
+    let paper = arc(WrinkleParams { deficit_from_compressed: false, deficit_along_edges: false, ..Default::default() });
+    let vertex_means = arc(WrinkleParams { deficit_along_edges: false, ..Default::default() });
+    let base_limit = arc(WrinkleParams { allowance_over_base: false, ..Default::default() });
     let squeezed = arc(WrinkleParams::default());
     println!(
-        "squeezed and pulled strip: centre arc {paper:.4} m (plain mean), {squeezed:.4} m (squeezed edges), rest {rest} m, coarse {:.4} m",
+        "squeezed and pulled strip: centre arc {paper:.4} m (plain mean), {vertex_means:.4} m (squeezed edges' mean per vertex), {base_limit:.4} m (along edges, M12 capped at the pulled base), {squeezed:.4} m (the defaults), rest {rest} m, coarse {:.4} m",
         0.9 * rest
     );
     let tol = num(&st, "arc_length_tolerance") as f32;
     assert!((squeezed - rest).abs() < tol * rest, "squeezed-edge mean: arc {squeezed} vs rest {rest}");
     assert!(squeezed - paper > 0.01 * rest, "the plain mean restores less: {paper} vs {squeezed}");
+    // Measured: 0.3667 (plain mean), 0.3881 (squeezed edges' mean per vertex), 0.3921
+    // (along edges, M12 capped at the pulled base), 0.4000 m (the defaults).
+    assert!(
+        squeezed - vertex_means > 0.01 * rest,
+        "the deficits along edges restore more: {vertex_means} vs {squeezed}"
+    );
+    assert!(
+        squeezed - base_limit > 0.01 * rest,
+        "M12's allowance over the base restores more: {base_limit} vs {squeezed}"
+    );
 }
 
 #[test]
@@ -367,7 +380,7 @@ fn pushed_vertices_rise_where_equation_10_disagrees() {
     for (e, &[a, b]) in tess.detail_edges().iter().enumerate() {
         let (pa, pb) = (ours.positions()[a as usize], ours.positions()[b as usize]);
         let base = (ours.pn().positions[a as usize] - ours.pn().positions[b as usize]).norm();
-        let limit = (w.detail_rest_lengths()[e] * allowance).max(base);
+        let limit = w.detail_rest_lengths()[e].max(base) * allowance;
         assert!((pa - pb).norm() <= limit * 1.001, "detail edge {e} over M12's limit: {} > {limit}", (pa - pb).norm());
     }
 }
