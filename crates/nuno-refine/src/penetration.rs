@@ -137,6 +137,18 @@ pub struct PenetrationParams {
     /// patch probed from every corner left fewer deep points on the walking blouse (228
     /// samples against 336; 683 without) for 15 times the extra time (`table1`: 7.2 ms).
     pub probe_corners_across_parts: bool,
+    /// The final check ([`Penetration::clear`]) skips a vertex whose final point was
+    /// found outside at an earlier check and cannot have come nearer than the margin
+    /// since: that distance less how far the point and the body have moved (the
+    /// allowance for a probe's error on tall wrinkles included). True (the default), or
+    /// every vertex the base distance does not clear is probed (false).
+    ///
+    /// Measured (2026-12-18) on `table1`'s swaying skirt: final heights probed 999 →
+    /// 876 per frame, detail collision 4.20 → 3.88 ms (alternating runs). In the walk
+    /// and the dance (CMU 02_01, 05_06) it skips none: the motion allowed for is the
+    /// fastest body vertex's (legs and forearms move 4–6 cm per frame there), as for
+    /// the base distances' bounds.
+    pub final_bounds: bool,
 }
 
 impl Default for PenetrationParams {
@@ -149,6 +161,7 @@ impl Default for PenetrationParams {
             max_raise_m: 0.03,
             second_opinion_on_tall_wrinkles: true,
             probe_corners_across_parts: true,
+            final_bounds: true,
         }
     }
 }
@@ -226,6 +239,9 @@ pub struct ClearanceStats {
     /// [`BodyProbe::second_opinion`] answered nearer (inside another body part, or
     /// nearer outside).
     pub second_opinions_outside: usize,
+    /// Vertices not probed because their final point's distance at the last check,
+    /// less the motion since, still clears them ([`PenetrationParams::final_bounds`]).
+    pub skipped_by_bound: usize,
 }
 
 /// Per-detail-vertex height floors that clear the body, with the state carried across
@@ -241,13 +257,13 @@ pub struct Penetration {
     hints: Vec<ProbeHint>,
     tested: Vec<f32>,
     touch: Vec<bool>,
-    /// A lower bound on each vertex's base distance to the body (m), and where its base
-    /// point was when the bound was taken.
-    bound: Vec<f32>,
-    bound_at: Vec<Vec3>,
-    /// The body travel summed over all runs (m), and its value when each bound was taken.
+    /// A lower bound on each vertex's base distance to the body.
+    base_bound: DistanceBounds,
+    /// A lower bound on the distance of each vertex's final point (its wrinkle, as the
+    /// last [`Penetration::clear`] left it) to the body.
+    final_bound: DistanceBounds,
+    /// The body travel summed over all runs (m).
     travel_total: f64,
-    bound_travel: Vec<f64>,
     /// Per coarse triangle, whether the last run found its corners seeded on different
     /// body parts ([`PenetrationParams::probe_corners_across_parts`]).
     across: Vec<bool>,
@@ -265,10 +281,9 @@ impl Penetration {
             hints: vec![ProbeHint::NONE; tess.n_detail()],
             tested: vec![f32::NAN; tess.n_detail()],
             touch: vec![false; g],
-            bound: vec![f32::NEG_INFINITY; tess.n_detail()],
-            bound_at: vec![Vec3::zeros(); tess.n_detail()],
+            base_bound: DistanceBounds::new(tess.n_detail()),
+            final_bound: DistanceBounds::new(tess.n_detail()),
             travel_total: 0.0,
-            bound_travel: vec![0.0; tess.n_detail()],
             across: vec![false; tess.triangles().len()],
         }
     }
@@ -347,9 +362,7 @@ impl Penetration {
                     // have moved since, is still a lower bound: skip the probe if that
                     // is beyond reach.
                     if self.tested[d].is_nan() {
-                        let body = (self.travel_total - self.bound_travel[d]) as f32;
-                        let moved = (surface.positions[d] - self.bound_at[d]).norm() + body;
-                        let lower = self.bound[d] - moved;
+                        let lower = self.base_bound.lower(d, surface.positions[d], self.travel_total);
                         if lower > reach(s).max(params.margin_m) {
                             self.tested[d] = lower;
                             stats.skipped_by_bound += 1;
@@ -410,7 +423,10 @@ impl Penetration {
     /// then asked for [`BodyProbe::second_opinion`] (unless
     /// [`PenetrationParams::second_opinion_on_tall_wrinkles`] is off). On a patch the last
     /// run found across two body parts the corners are tried at any height
-    /// ([`PenetrationParams::probe_corners_across_parts`]). The rest are probed.
+    /// ([`PenetrationParams::probe_corners_across_parts`]). A vertex whose final point
+    /// an earlier check found outside, and which cannot have come within the margin
+    /// since, is not probed again ([`PenetrationParams::final_bounds`]). The rest are
+    /// probed.
     ///
     /// The second opinion there is for a wrinkle that rises towards another body part
     /// than its patch rests on: on the pants in CMU 02_01 a wrinkle 9 mm high on a leg
@@ -440,18 +456,24 @@ impl Penetration {
             let (floor, mut h) = (self.floor[d], heights[d]);
             // Clear by the ball around the base (its distance probed, or bounded by its
             // patch's corners), or already cleared by its raise.
+            // A probed distance may be too long (see PROBE_SLACK_M); below SLACK_FROM_M
+            // of height that costs less than the bound allows.
+            let slack = if h > SLACK_FROM_M { PROBE_SLACK_M } else { 0.0 };
             let clear = if base_distance.is_nan() {
                 h <= 0.0 || self.corner_bound(tess, surface, d) - margin >= h
             } else {
-                // A probed distance may be too long (see PROBE_SLACK_M); below
-                // SLACK_FROM_M of height that costs less than the bound allows.
-                let slack = if h > SLACK_FROM_M { PROBE_SLACK_M } else { 0.0 };
                 base_distance - margin - slack >= h || (h <= floor && !self.stuck[d])
             };
             if clear {
+                self.final_bound.forget(d);
                 continue;
             }
             let (p, n) = (surface.positions[d], surface.normals[d]);
+            // The final point's distance from the last check, less the motion since.
+            if params.final_bounds && self.final_bound.lower(d, p + h * n, self.travel_total) - slack >= margin {
+                stats.skipped_by_bound += 1;
+                continue;
+            }
             let owner = tess.owner(d).0 as usize;
             let patch = tess.triangles().get(owner).copied();
             if self.hints[d] == ProbeHint::NONE {
@@ -528,6 +550,11 @@ impl Penetration {
             let offset =
                 if ans.signed_distance < margin { (margin - ans.signed_distance) * ans.normal } else { Vec3::zeros() };
             self.hints[d] = hint;
+            if offset == Vec3::zeros() {
+                self.final_bound.set(d, ans.signed_distance, p + h * n, self.travel_total);
+            } else {
+                self.final_bound.forget(d);
+            }
             if h == h0 && offset == Vec3::zeros() {
                 continue;
             }
@@ -576,9 +603,7 @@ impl Penetration {
         }
         self.floor[d] = h;
         self.tested[d] = dist;
-        self.bound[d] = dist;
-        self.bound_at[d] = surface.positions[d];
-        self.bound_travel[d] = self.travel_total;
+        self.base_bound.set(d, dist, surface.positions[d], self.travel_total);
         dist
     }
 }
@@ -642,6 +667,40 @@ fn raise(
         }
     }
     (first.signed_distance, best_h, best > -1e-3)
+}
+
+/// Per detail vertex, a distance to the body probed at some point, where that point
+/// was, and the body travel summed up to then: the distance less how far the point
+/// and the body have moved since bounds the distance now from below (the distance to
+/// a body is 1-Lipschitz in the point, and no body point moved farther than the
+/// travel).
+#[derive(Clone, Debug)]
+struct DistanceBounds {
+    distance: Vec<f32>,
+    at: Vec<Vec3>,
+    travel: Vec<f64>,
+}
+
+impl DistanceBounds {
+    /// No bound for any of `n` vertices.
+    fn new(n: usize) -> DistanceBounds {
+        DistanceBounds { distance: vec![f32::NEG_INFINITY; n], at: vec![Vec3::zeros(); n], travel: vec![0.0; n] }
+    }
+
+    /// Vertex `d`'s bound for a point now at `p`, with `travel_total` travelled.
+    fn lower(&self, d: usize, p: Vec3, travel_total: f64) -> f32 {
+        let body = (travel_total - self.travel[d]) as f32;
+        let moved = (p - self.at[d]).norm() + body;
+        self.distance[d] - moved
+    }
+
+    fn set(&mut self, d: usize, distance: f32, p: Vec3, travel_total: f64) {
+        (self.distance[d], self.at[d], self.travel[d]) = (distance, p, travel_total);
+    }
+
+    fn forget(&mut self, d: usize) {
+        self.distance[d] = f32::NEG_INFINITY;
+    }
 }
 
 /// Whether a coarse triangle's corner `seeds` ([`BodyProbe::seed`]) lie on different

@@ -328,6 +328,41 @@ fn distance_bounds_skip_vertices_that_cannot_have_come_close() {
 }
 
 #[test]
+fn the_final_check_skips_wrinkles_that_cannot_have_come_close() {
+    // The cloth of the test above, 3 mm over the ball's top, with wrinkles 3 mm high
+    // rising away from it: near the top their base points are too close for the ball
+    // test, so the first check probes them, and finds them out by more than the margin.
+    // With the ball's motion known, the next check re-uses those distances as bounds.
+    let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
+    let (tess, s) = check(&grid, TessellationParams::default());
+    let mut ball = Ball { center: Vec3::new(0.0, -0.6, 0.0), radius: 0.603, probes: 0, travel: 0.0 };
+    let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
+    let params = PenetrationParams { cell_slack: 1.0, ..Default::default() };
+    let heights = vec![0.003f32; tess.n_detail()];
+    let mut pen = Penetration::new(&tess);
+    let frame = |ball: &mut Ball, pen: &mut Penetration, params: &PenetrationParams| {
+        pen.run(&tess, &s, &dist, ball, params).expect("runs");
+        let stats = pen.clear(&tess, &s, &heights, ball, params).expect("clears");
+        (stats, cleared(pen, &heights))
+    };
+    let (first, first_cleared) = frame(&mut ball, &mut pen, &params);
+    ball.travel = 0.001;
+    let (second, second_cleared) = frame(&mut ball, &mut pen, &params);
+    println!("first {first:?}\nsecond {second:?}");
+    assert!(first.probed > 0 && first.skipped_by_bound == 0, "{first:?}");
+    assert!(second.skipped_by_bound > 0 && second.probed < first.probed, "{second:?}");
+    assert_eq!(first_cleared, second_cleared, "skipping changes no height or offset");
+    // Unknown motion, or the bounds off: every such vertex is probed.
+    ball.travel = f32::INFINITY;
+    let (third, _) = frame(&mut ball, &mut pen, &params);
+    assert_eq!((third.skipped_by_bound, third.probed), (0, first.probed));
+    ball.travel = 0.001;
+    let off = PenetrationParams { final_bounds: false, ..params };
+    let (fourth, _) = frame(&mut ball, &mut pen, &off);
+    assert_eq!((fourth.skipped_by_bound, fourth.probed), (0, first.probed));
+}
+
+#[test]
 fn wrinkle_heights_are_cleared_where_the_normal_faces_the_body() {
     // A flat cloth with 3 cm wrinkles everywhere, under a ball on the side its normals
     // face: first 1 cm above it (the heights would carry vertices into the ball), then
