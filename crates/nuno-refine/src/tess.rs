@@ -338,6 +338,15 @@ impl Tessellation {
         out.push(b);
     }
 
+    /// The coarse edge whose interior holds detail vertex `d` (one of the `n - 1`
+    /// between its ends in [`Tessellation::edge_chain`]); `None` for a coarse vertex or
+    /// a vertex inside a triangle.
+    pub fn edge_of(&self, d: usize) -> Option<usize> {
+        let per_edge = self.n as usize - 1;
+        let k = d.checked_sub(self.n_coarse)?;
+        (per_edge > 0 && k < self.edges.len() * per_edge).then(|| k / per_edge)
+    }
+
     /// The detail vertex at grid point `(i, j)` of triangle `t` (barycentric
     /// `(1 - (i+j)/n, i/n, j/n)` on its corners).
     pub fn grid_vertex(&self, t: usize, i: u32, j: u32) -> u32 {

@@ -41,6 +41,17 @@ fn check(mesh: &PolyMesh, params: TessellationParams) -> (Tessellation, PnSurfac
     assert!(uses.values().all(|&c| c == 1 || c == 2), "non-manifold detail edge");
     let open_detail = uses.values().filter(|&&c| c == 1).count();
     assert_eq!(open_detail, open_coarse * n, "open detail edges = segments x open coarse edges");
+    // Each edge's chain lists its interior vertices, which know their edge; no other
+    // vertex lies on one.
+    let mut on_edge = vec![None; tess.n_detail()];
+    let mut chain = Vec::new();
+    for edge in 0..e {
+        tess.edge_chain(edge, &mut chain);
+        for &d in &chain[1..n] {
+            on_edge[d as usize] = Some(edge);
+        }
+    }
+    assert!((0..tess.n_detail()).all(|d| tess.edge_of(d) == on_edge[d]), "edge_of agrees with edge_chain");
     let mut normals = Vec::new();
     tess.coarse_normals(&mesh.positions, &mut normals);
     let mut surface = PnSurface::default();

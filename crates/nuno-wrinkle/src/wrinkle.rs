@@ -489,8 +489,6 @@ impl Wrinkles {
             };
         }
         // M10.2: onto the detail vertices, along the edges or plainly (barycentric).
-        let per_segment = tess.segments() as usize - 1;
-        let on_edges = tess.n_coarse()..tess.n_coarse() + tess.edges().len() * per_segment;
         for d in 0..nd {
             let (t, l) = tess.owner(d);
             if t == u32::MAX {
@@ -503,8 +501,7 @@ impl Wrinkles {
             let plain = |k: &[usize]| k.iter().map(|&k| b[k] * self.vertex_deficit[tri[k] as usize]).sum::<f32>();
             self.dl_required[d] = if !params.deficit_along_edges || d < tess.n_coarse() {
                 plain(&[0, 1, 2])
-            } else if on_edges.contains(&d) {
-                let e = (d - on_edges.start) / per_segment;
+            } else if let Some(e) = tess.edge_of(d) {
                 if self.base_stretched[e] { plain(&[0, 1, 2]) } else { self.edge_deficit[e] }
             } else {
                 let (mut sum, mut weight) = (0.0f32, 0.0f32);
@@ -593,7 +590,8 @@ impl Wrinkles {
                 let limit2 = if params.allowance_over_base {
                     (rest * rest).max(base2) * (over * over)
                 } else {
-                    (rest * over * rest * over).max(base2)
+                    let allowed = rest * over;
+                    (allowed * allowed).max(base2)
                 };
                 if (pa - pb).norm_squared() <= limit2 * ((1.0 + 1e-5) * (1.0 + 1e-5)) {
                     continue;
