@@ -313,16 +313,22 @@ fn penetration_is_found_hierarchically_and_cleared() {
     assert!(pen.floor().iter().all(|&h| h == 0.0));
 }
 
-#[test]
-fn distance_bounds_skip_vertices_that_cannot_have_come_close() {
-    // A cloth whose coarse vertices touch a ball along one row (so its faces are
-    // searched) while most detail vertices are centimetres away. With the ball's motion
-    // known, the second run re-uses last frame's distances as bounds.
+/// A flat cloth 0.6 m square whose coarse vertices touch a ball along one row (3 mm
+/// over its top, so its faces are searched) while most detail vertices are centimetres
+/// away; the ball's coarse distances; parameters that search the whole face.
+fn cloth_over_ball() -> (Tessellation, PnSurface, Ball, Vec<f32>, PenetrationParams) {
     let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
     let (tess, s) = check(&grid, TessellationParams::default());
-    let mut ball = Ball { center: Vec3::new(0.0, -0.6, 0.0), radius: 0.603, probes: 0, travel: 0.0 };
+    let ball = Ball { center: Vec3::new(0.0, -0.6, 0.0), radius: 0.603, probes: 0, travel: 0.0 };
     let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
-    let params = PenetrationParams { cell_slack: 1.0, ..Default::default() };
+    (tess, s, ball, dist, PenetrationParams { cell_slack: 1.0, ..Default::default() })
+}
+
+#[test]
+fn distance_bounds_skip_vertices_that_cannot_have_come_close() {
+    // With the ball's motion known, the second run re-uses last frame's distances as
+    // bounds.
+    let (tess, s, mut ball, dist, params) = cloth_over_ball();
     let mut pen = Penetration::new(&tess);
     let first = pen.run(&tess, &s, &dist, &mut ball, &params).expect("runs");
     let floors = pen.floor().to_vec();
@@ -340,15 +346,10 @@ fn distance_bounds_skip_vertices_that_cannot_have_come_close() {
 
 #[test]
 fn the_final_check_skips_wrinkles_that_cannot_have_come_close() {
-    // The cloth of the test above, 3 mm over the ball's top, with wrinkles 3 mm high
-    // rising away from it: near the top their base points are too close for the ball
+    // The cloth over the ball, with wrinkles 3 mm high rising away from it: near the top their base points are too close for the ball
     // test, so the first check probes them, and finds them out by more than the margin.
     // With the ball's motion known, the next check re-uses those distances as bounds.
-    let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
-    let (tess, s) = check(&grid, TessellationParams::default());
-    let mut ball = Ball { center: Vec3::new(0.0, -0.6, 0.0), radius: 0.603, probes: 0, travel: 0.0 };
-    let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
-    let params = PenetrationParams { cell_slack: 1.0, ..Default::default() };
+    let (tess, s, mut ball, dist, params) = cloth_over_ball();
     let heights = vec![0.003f32; tess.n_detail()];
     let mut pen = Penetration::new(&tess);
     let frame = |ball: &mut Ball, pen: &mut Penetration, params: &PenetrationParams| {
