@@ -11,7 +11,14 @@ pub struct WrinkleParams {
     /// `k_outplane` of eqs. 9–10 and 12. Default 1.0, the paper's value. In eqs. 9–10
     /// it turns a force difference into length gained per metre of height (1/N), so
     /// eq. 11's `ΔL_required / ΔL_expected` is a height in metres; in eq. 12 it is a
-    /// mobility, m/(N·s): a vertex pushed with 1 N rises 1 m/s.
+    /// mobility, m/(N·s): a vertex pushed with 1 N rises 1 m/s. Eq. 12's `Δt` is the
+    /// paper's "simulation step"; the wrinkle update is stepped once per frame, so it
+    /// is the frame's length here (`Wrinkles::step`'s `dt_s`), not a coarse substep.
+    /// The paper's forces are in its own spring units, so 1.0 is its value in name
+    /// more than in effect. Measured at 2.0 (2026-12-18, `crates/nuno/tests/
+    /// surface_real.rs`): compressed-edge samples within 5% of rest 86.7 / 87.2 / 77.4
+    /// → 91.6 / 89.7 / 80.0% in the walk (skirt, pants, blouse), +1.4–1.7 points in the
+    /// dance, flicker +2–8%; the default stays the paper's.
     pub k_outplane: f32,
     /// Apply eq. 12's limit (M11). Default true; false reproduces the paper's failure
     /// (eq. 11 alone) for the stability test.
