@@ -37,7 +37,9 @@ pub struct WrinkleParams {
     /// limit of the base length there holds them down. Measured on the six real-data
     /// runs (`crates/nuno/tests/surface_real.rs`, the share of compressed coarse-edge
     /// samples within 5% of rest, walk skirt / pants / blouse): 2% 84.2 / 82.2 /
-    /// 71.9%, 3% 85.3 / 84.7 / 74.1%, 5% 86.7 / 87.0 / 77.3%, 8% 87.5 / 89.5 / 80.2%.
+    /// 71.9%, 3% 85.3 / 84.7 / 74.1%, 5% 86.7 / 87.2 / 77.4%, 8% 87.5 / 89.5 / 80.2%
+    /// (2, 3 and 8% with a first version of the interior blend of
+    /// [`WrinkleParams::deficit_along_edges`], within 0.2 points of this one at 5%).
     /// 5% takes most of the gain; beyond it a detail edge would stretch as far as the
     /// coarse strain limit (8%) lets the cloth itself. Below it the elbow scene's
     /// stretched outer side rises (1.5 / 1.7 / 1.0 mm at 2 / 3 / 4%, none from 5% up):
