@@ -1439,8 +1439,12 @@ fn restart(g: &mut Garment, frame: &FrameInputs<'_>, at_start: bool) -> Result<(
     let (start, end) = (BodyView::still(frame.body_prev), BodyView::still(frame.body_cur));
     let (at, dt) = if at_start { (start, 0.0) } else { (end, frame.dt_s) };
     let surface = &g.collision_surface;
-    let x: Vec<Vec3> = g.rest_anchors.iter().map(|a| a.place(surface, &at)).collect();
-    let v = g.rest_anchors.iter().map(|a| (a.place(surface, &end) - a.place(surface, &start)) / frame.dt_s).collect();
+    let (mut x, mut v) = (Vec::with_capacity(g.rest_anchors.len()), Vec::with_capacity(g.rest_anchors.len()));
+    for a in &g.rest_anchors {
+        let (from, to) = (a.place(surface, &start), a.place(surface, &end));
+        x.push(if at_start { from } else { to });
+        v.push((to - from) / frame.dt_s);
+    }
     g.cloth.restart(State { x, v }, dt)?;
     // Seeded on the body where the particles are placed.
     g.cache.reset();
