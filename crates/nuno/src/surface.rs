@@ -120,6 +120,30 @@ fn by_seed(body: &BodyContext<'_>, per_particle: &[u32], out: &mut Vec<u32>) {
     }
 }
 
+/// This frame's tables of the body that [`WalkProbe`] reads, filled once per frame for
+/// the floors and the final check both (sized once; no allocation after the first).
+#[derive(Clone, Debug, Default)]
+struct ProbeTables {
+    /// The body's unit triangle normals.
+    normals: Vec<Vec3>,
+    /// Per body vertex, the other-part vertex of the particle it seeds.
+    other_of_seed: Vec<u32>,
+    /// Per body vertex, the hint triangle of the particle it seeds.
+    hint_of_seed: Vec<u32>,
+}
+
+impl ProbeTables {
+    fn fill(&mut self, body: &BodyContext<'_>) {
+        triangle_normals(body.surface, &body.view, &mut self.normals);
+        by_seed(body, body.other_parts, &mut self.other_of_seed);
+        by_seed(body, body.hints, &mut self.hint_of_seed);
+    }
+
+    fn probe<'a>(&'a self, body: BodyContext<'a>) -> WalkProbe<'a> {
+        WalkProbe { body, normals: &self.normals, other_of_seed: &self.other_of_seed, hint_of_seed: &self.hint_of_seed }
+    }
+}
+
 /// Probes the body by short walks from the coarse particles' cached vertices.
 struct WalkProbe<'a> {
     body: BodyContext<'a>,
@@ -210,12 +234,8 @@ pub struct GarmentSurface {
     wrinkles: Wrinkles,
     params: SurfaceParams,
     coarse_normals: Vec<Vec3>,
-    /// The body's triangle normals this frame, for the probes.
-    body_normals: Vec<Vec3>,
-    /// Per body vertex, the other-part vertex of the particle it seeds (this frame).
-    other_of_seed: Vec<u32>,
-    /// Per body vertex, the hint triangle of the particle it seeds (this frame).
-    hint_of_seed: Vec<u32>,
+    /// What the probes read of this frame's body.
+    probe_tables: ProbeTables,
     stress: Vec<[f32; 6]>,
     last: SurfaceReport,
 }
@@ -242,9 +262,7 @@ impl GarmentSurface {
             wrinkles,
             params,
             coarse_normals,
-            body_normals: Vec::new(),
-            other_of_seed: Vec::new(),
-            hint_of_seed: Vec::new(),
+            probe_tables: ProbeTables::default(),
             stress: Vec::new(),
             last: SurfaceReport::default(),
             pn,
@@ -271,15 +289,8 @@ impl GarmentSurface {
         let mut report = SurfaceReport::default();
         if let Some(body) = body {
             report.penetration = timed(stats, Stage::Penetration, || {
-                triangle_normals(body.surface, &body.view, &mut self.body_normals);
-                by_seed(&body, body.other_parts, &mut self.other_of_seed);
-                by_seed(&body, body.hints, &mut self.hint_of_seed);
-                let mut probe = WalkProbe {
-                    body,
-                    normals: &self.body_normals,
-                    other_of_seed: &self.other_of_seed,
-                    hint_of_seed: &self.hint_of_seed,
-                };
+                self.probe_tables.fill(&body);
+                let mut probe = self.probe_tables.probe(body);
                 self.penetration.run(&self.tess, &self.pn, body.coarse_distance, &mut probe, &self.params.penetration)
             })
             .map_err(refine_err)?;
@@ -291,12 +302,7 @@ impl GarmentSurface {
         .map_err(refine_err)?;
         if let Some(body) = body {
             report.clearance = timed(stats, Stage::Penetration, || {
-                let mut probe = WalkProbe {
-                    body,
-                    normals: &self.body_normals,
-                    other_of_seed: &self.other_of_seed,
-                    hint_of_seed: &self.hint_of_seed,
-                };
+                let mut probe = self.probe_tables.probe(body);
                 let (tess, pn) = (&self.tess, &self.pn);
                 let c =
                     self.penetration.clear(tess, pn, self.wrinkles.heights(), &mut probe, &self.params.penetration)?;
