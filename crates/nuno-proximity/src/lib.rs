@@ -85,6 +85,7 @@
 mod anchor;
 mod cache;
 mod grid;
+mod motion;
 mod oracle;
 mod surface;
 
@@ -94,6 +95,7 @@ pub use cache::{
     locate, locate_tracked, or_nearer_around, triangle_normals, walk_from,
 };
 pub use grid::{OTHER_PART_APART_M, VertexGrid};
+pub use motion::{BodyMotion, PART_REACH_M};
 pub use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 pub use oracle::{Oracle, OracleAnswer};
 pub use surface::{BodySurface, BodyView};

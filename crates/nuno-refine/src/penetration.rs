@@ -55,6 +55,17 @@ pub trait BodyProbe {
     fn body_travel_m(&self) -> f32 {
         f32::INFINITY
     }
+    /// A lower bound on the distance to the body now (m) of a point now at `now` that
+    /// was `distance_then` from the body at `then` at the last frame's probes (one
+    /// frame ago), or `f32::NEG_INFINITY` for none. Where the body moved part by part
+    /// (a limb carrying the cloth with it), this can bound far more than the travel
+    /// of [`BodyProbe::body_travel_m`] does, and skips those probes. A bound here must
+    /// also hold all along the frame, so that a positive one says the point stayed
+    /// outside. Default: none (the travel bound alone).
+    fn moved_distance_bound(&self, then: Vec3, now: Vec3, distance_then: f32) -> f32 {
+        let _ = (then, now, distance_then);
+        f32::NEG_INFINITY
+    }
     /// A second opinion on `p`, asked only before a vertex is pushed out of the body
     /// and where a wrinkle over 4 mm high is found outside (both rare): the body near
     /// `p` found without a walk's start, e.g. from the body vertex nearest to it. A walk
@@ -140,14 +151,26 @@ pub struct PenetrationParams {
     /// The final check ([`Penetration::clear`]) skips a vertex whose final point was
     /// found outside at an earlier check and cannot have come nearer than the margin
     /// since: that distance less how far the point and the body have moved (the
-    /// allowance for a probe's error on tall wrinkles included). True (the default), or
-    /// every vertex the base distance does not clear is probed (false).
+    /// allowance for a probe's error on tall wrinkles included, unless the distance was
+    /// checked: the nearest of the walks from the patch's corners and, with
+    /// [`PenetrationParams::second_opinion_on_tall_wrinkles`], the second opinion). True
+    /// (the default), or every vertex the base distance does not clear is probed
+    /// (false).
     ///
-    /// Measured (2026-12-18) on `table1`'s swaying skirt: final heights probed 999 →
-    /// 876 per frame, detail collision 4.20 → 3.88 ms (alternating runs). In the walk
-    /// and the dance (CMU 02_01, 05_06) it skips none: the motion allowed for is the
-    /// fastest body vertex's (legs and forearms move 4–6 cm per frame there), as for
-    /// the base distances' bounds.
+    /// The motion is the body's travel ([`BodyProbe::body_travel_m`], the fastest body
+    /// vertex: legs and forearms move 4–6 cm per frame in a walk, and that bound skips
+    /// almost nothing there) or, one frame on, the probe's bound
+    /// ([`BodyProbe::moved_distance_bound`]; the pipeline's follows the body bone by
+    /// bone), which is not used on patches across two body parts: there skins overlap
+    /// and a checked side can still be wrong (a wrinkle at the walking blouse's armpit
+    /// read 18.7 mm outside that was 18.7 mm inside, skipped next frame at 22 mm deep).
+    ///
+    /// Measured (2026-12-18, alternating runs, medians of five): on the walking try-on
+    /// (pants and blouse, CMU 02_01, `nuno simulate`) final heights probed 3,790 →
+    /// 2,386 per garment and frame, detail collision 25.5 → 21.5 ms a frame (the
+    /// frame 45.9 → 40.1 ms); on `table1`'s swaying skirt 876 → 397 final heights,
+    /// detail collision 3.46 → 2.83 ms. Before the part-by-part bound: 999 → 876
+    /// final heights there, 4.20 → 3.88 ms, and none skipped in the walk.
     pub final_bounds: bool,
 }
 
@@ -264,6 +287,8 @@ pub struct Penetration {
     final_bound: DistanceBounds,
     /// The body travel summed over all runs (m).
     travel_total: f64,
+    /// Runs so far ([`Penetration::run`] calls).
+    runs: u64,
     /// Per coarse triangle, whether the last run found its corners seeded on different
     /// body parts ([`PenetrationParams::probe_corners_across_parts`]).
     across: Vec<bool>,
@@ -284,6 +309,7 @@ impl Penetration {
             base_bound: DistanceBounds::new(tess.n_detail()),
             final_bound: DistanceBounds::new(tess.n_detail()),
             travel_total: 0.0,
+            runs: 0,
             across: vec![false; tess.triangles().len()],
         }
     }
@@ -317,6 +343,7 @@ impl Penetration {
             PenetrationStats { triangles: tess.triangles().len(), vertices: tess.n_detail(), ..Default::default() };
         let strides = tess.strides();
         self.travel_total += f64::from(probe.body_travel_m());
+        self.runs += 1;
         for (t, tri) in tess.triangles().iter().enumerate() {
             // Every patch's, for the final check too (`Penetration::clear`).
             let seeds = tri.map(|c| probe.seed(c));
@@ -362,9 +389,13 @@ impl Penetration {
                     // have moved since, is still a lower bound: skip the probe if that
                     // is beyond reach.
                     if self.tested[d].is_nan() {
-                        let lower = self.base_bound.lower(d, surface.positions[d], self.travel_total);
-                        if lower > reach(s).max(params.margin_m) {
-                            self.tested[d] = lower;
+                        let p = surface.positions[d];
+                        let needed = reach(s).max(params.margin_m);
+                        let parts = if across { None } else { Some(&*probe) };
+                        let lower = self.base_bound.lower(d, p, (self.travel_total, self.runs), needed, parts);
+                        if lower.0 > needed {
+                            self.tested[d] = lower.0;
+                            self.base_bound.carry(d, lower, p, self.travel_total, self.runs);
                             stats.skipped_by_bound += 1;
                         }
                     }
@@ -469,13 +500,21 @@ impl Penetration {
                 continue;
             }
             let (p, n) = (surface.positions[d], surface.normals[d]);
-            // The final point's distance from the last check, less the motion since.
-            if params.final_bounds && self.final_bound.lower(d, p + h * n, self.travel_total) - slack >= margin {
-                stats.skipped_by_bound += 1;
-                continue;
-            }
             let owner = tess.owner(d).0 as usize;
             let patch = tess.triangles().get(owner).copied();
+            let across = self.across.get(owner).copied().unwrap_or(false);
+            // The final point's distance from the last check, less the motion since.
+            if params.final_bounds {
+                // A checked distance needs no slack.
+                let slack = if self.final_bound.checked[d] { 0.0 } else { slack };
+                let parts = if across { None } else { Some(&*probe) };
+                let lower = self.final_bound.lower(d, p + h * n, (self.travel_total, self.runs), margin + slack, parts);
+                if lower.0 - slack >= margin {
+                    self.final_bound.carry(d, lower, p + h * n, self.travel_total, self.runs);
+                    stats.skipped_by_bound += 1;
+                    continue;
+                }
+            }
             if self.hints[d] == ProbeHint::NONE {
                 // A coarse vertex seeds itself; a finer one from its patch's first corner.
                 let corner = match patch {
@@ -490,7 +529,6 @@ impl Penetration {
             // local minimum is what let these wrinkles through the ball test.
             // On a patch across two body parts, at any height
             // ([`PenetrationParams::probe_corners_across_parts`]).
-            let across = self.across.get(owner).copied().unwrap_or(false);
             let corners = if h > SLACK_FROM_M || across { patch } else { None };
             let mut second_opinions = 0;
             let mut probe_at = |q: Vec3, hint: &mut ProbeHint| {
@@ -551,7 +589,12 @@ impl Penetration {
                 if ans.signed_distance < margin { (margin - ans.signed_distance) * ans.normal } else { Vec3::zeros() };
             self.hints[d] = hint;
             if offset == Vec3::zeros() {
-                self.final_bound.set(d, ans.signed_distance, p + h * n, self.travel_total);
+                // Not on a patch across two body parts, whose skins can overlap where
+                // they meet (the armpits): there the side of the nearest point can be
+                // wrong however many walks agree on it.
+                let checked = corners.is_some() && params.second_opinion_on_tall_wrinkles && !across;
+                let run = (self.travel_total, self.runs);
+                self.final_bound.set_checked(d, ans.signed_distance, p + h * n, run, checked);
             } else {
                 self.final_bound.forget(d);
             }
@@ -603,7 +646,7 @@ impl Penetration {
         }
         self.floor[d] = h;
         self.tested[d] = dist;
-        self.base_bound.set(d, dist, surface.positions[d], self.travel_total);
+        self.base_bound.set(d, dist, surface.positions[d], self.travel_total, self.runs);
         dist
     }
 }
@@ -670,32 +713,84 @@ fn raise(
 }
 
 /// Per detail vertex, a distance to the body probed at some point, where that point
-/// was, and the body travel summed up to then: the distance less how far the point
-/// and the body have moved since bounds the distance now from below (the distance to
-/// a body is 1-Lipschitz in the point, and no body point moved farther than the
-/// travel).
+/// was, the body travel summed up to then and the run it was set in: the distance less
+/// how far the point and the body have moved since bounds the distance now from below
+/// (the distance to a body is 1-Lipschitz in the point, and no body point moved
+/// farther than the travel). One run on, the probe's bound for a body that moved part
+/// by part ([`BodyProbe::moved_distance_bound`]) is used where it is the larger.
 #[derive(Clone, Debug)]
 struct DistanceBounds {
     distance: Vec<f32>,
     at: Vec<Vec3>,
     travel: Vec<f64>,
+    run: Vec<u64>,
+    /// Whether the distance is a checked one: the nearest of the walks from the
+    /// patch's corners and [`BodyProbe::second_opinion`], not a single walk's, which
+    /// can end at a local minimum too far ([`PROBE_SLACK_M`]).
+    checked: Vec<bool>,
 }
 
 impl DistanceBounds {
     /// No bound for any of `n` vertices.
     fn new(n: usize) -> DistanceBounds {
-        DistanceBounds { distance: vec![f32::NEG_INFINITY; n], at: vec![Vec3::zeros(); n], travel: vec![0.0; n] }
+        DistanceBounds {
+            distance: vec![f32::NEG_INFINITY; n],
+            at: vec![Vec3::zeros(); n],
+            travel: vec![0.0; n],
+            run: vec![0; n],
+            checked: vec![false; n],
+        }
     }
 
-    /// Vertex `d`'s bound for a point now at `p`, with `travel_total` travelled.
-    fn lower(&self, d: usize, p: Vec3, travel_total: f64) -> f32 {
+    /// Vertex `d`'s bound for a point now at `p`, with `travel_total` travelled, in run
+    /// `run`, and whether the probe's bound for a body moving part by part gave it
+    /// (then it is set again for the next run, see [`DistanceBounds::carry`]). The
+    /// probe is asked only where the vertex's distance exceeds `needed` (m), the
+    /// bound that would skip a probe: a point does not get farther from a body moving
+    /// with it.
+    fn lower(
+        &self,
+        d: usize,
+        p: Vec3,
+        (travel_total, run): (f64, u64),
+        needed: f32,
+        probe: Option<&dyn BodyProbe>,
+    ) -> (f32, bool) {
         let body = (travel_total - self.travel[d]) as f32;
         let moved = (p - self.at[d]).norm() + body;
-        self.distance[d] - moved
+        let by_travel = self.distance[d] - moved;
+        if let Some(probe) = probe
+            && self.run[d] + 1 == run
+            && self.distance[d] > needed
+            && !(by_travel >= needed)
+        {
+            // (The travel bound is NaN after an unknown, infinite travel.)
+            let by_parts = probe.moved_distance_bound(self.at[d], p, self.distance[d]);
+            if !(by_parts <= by_travel) {
+                return (by_parts, true);
+            }
+        }
+        (by_travel, false)
     }
 
-    fn set(&mut self, d: usize, distance: f32, p: Vec3, travel_total: f64) {
-        (self.distance[d], self.at[d], self.travel[d]) = (distance, p, travel_total);
+    /// After a bound of [`DistanceBounds::lower`] skipped a probe: where the probe's
+    /// bound gave it, that bound becomes the vertex's distance (a lower bound now, as
+    /// good as a probed one for the bounds of the next run); the travel bound keeps
+    /// its distance, the travel adding up.
+    fn carry(&mut self, d: usize, (lower, by_parts): (f32, bool), p: Vec3, travel_total: f64, run: u64) {
+        if by_parts {
+            self.set_checked(d, lower, p, (travel_total, run), self.checked[d]);
+        }
+    }
+
+    fn set(&mut self, d: usize, distance: f32, p: Vec3, travel_total: f64, run: u64) {
+        self.set_checked(d, distance, p, (travel_total, run), false);
+    }
+
+    /// [`DistanceBounds::set`], saying whether `distance` was checked.
+    fn set_checked(&mut self, d: usize, distance: f32, p: Vec3, (travel_total, run): (f64, u64), checked: bool) {
+        (self.distance[d], self.at[d], self.travel[d], self.run[d]) = (distance, p, travel_total, run);
+        self.checked[d] = checked;
     }
 
     fn forget(&mut self, d: usize) {

@@ -266,6 +266,9 @@ struct Ball {
     probes: usize,
     /// How far the ball moved since the last run (infinite: unknown).
     travel: f32,
+    /// The ball's translation since the last run, where the probe is told it (a body
+    /// that moved as one part).
+    carried: Option<Vec3>,
 }
 
 impl BodyProbe for Ball {
@@ -280,6 +283,10 @@ impl BodyProbe for Ball {
     fn body_travel_m(&self) -> f32 {
         self.travel
     }
+    fn moved_distance_bound(&self, then: Vec3, now: Vec3, distance_then: f32) -> f32 {
+        // A translated ball is as far from a point translated with it.
+        self.carried.map_or(f32::NEG_INFINITY, |shift| distance_then - (now - (then + shift)).norm())
+    }
 }
 
 #[test]
@@ -288,7 +295,8 @@ fn penetration_is_found_hierarchically_and_cleared() {
     // middle of one coarse cell.
     let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
     let (tess, s) = check(&grid, TessellationParams::default());
-    let mut ball = Ball { center: Vec3::new(0.05, -0.095, 0.05), radius: 0.1, probes: 0, travel: f32::INFINITY };
+    let mut ball =
+        Ball { center: Vec3::new(0.05, -0.095, 0.05), radius: 0.1, probes: 0, travel: f32::INFINITY, carried: None };
     let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
     let params = PenetrationParams::default();
     let mut pen = Penetration::new(&tess);
@@ -319,7 +327,7 @@ fn penetration_is_found_hierarchically_and_cleared() {
 fn cloth_over_ball() -> (Tessellation, PnSurface, Ball, Vec<f32>, PenetrationParams) {
     let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
     let (tess, s) = check(&grid, TessellationParams::default());
-    let ball = Ball { center: Vec3::new(0.0, -0.6, 0.0), radius: 0.603, probes: 0, travel: 0.0 };
+    let ball = Ball { center: Vec3::new(0.0, -0.6, 0.0), radius: 0.603, probes: 0, travel: 0.0, carried: None };
     let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
     (tess, s, ball, dist, PenetrationParams { cell_slack: 1.0, ..Default::default() })
 }
@@ -375,6 +383,66 @@ fn the_final_check_skips_wrinkles_that_cannot_have_come_close() {
 }
 
 #[test]
+fn bounds_follow_a_body_that_carries_the_cloth() {
+    // The cloth over the ball, both moving 5 cm a frame: the travel proves nothing, the
+    // ball's motion (told by `moved_distance_bound`) as much as a still ball would.
+    // Both ways the floors, heights and offsets are the same, frame by frame.
+    let (tess, s, ball, dist, params) = cloth_over_ball();
+    let heights = vec![0.003f32; tess.n_detail()];
+    let shift = Vec3::new(0.05, 0.0, 0.0);
+    let frames = |told: bool| {
+        let (mut ball, mut pen, mut out) = (Ball { ..ball }, Penetration::new(&tess), Vec::new());
+        for k in 0..4 {
+            let mut at = s.clone();
+            at.positions.iter_mut().for_each(|p| *p += k as f32 * shift);
+            ball.center = Vec3::new(0.0, -0.6, 0.0) + k as f32 * shift;
+            (ball.travel, ball.carried) = if k == 0 { (f32::INFINITY, None) } else { (0.05, told.then_some(shift)) };
+            let run = pen.run(&tess, &at, &dist, &mut ball, &params).expect("runs");
+            let clear = pen.clear(&tess, &at, &heights, &mut ball, &params).expect("clears");
+            out.push((run, clear, pen.floor().to_vec(), cleared(&pen, &heights)));
+        }
+        out
+    };
+    let (told, untold) = (frames(true), frames(false));
+    for (k, (a, b)) in told.iter().zip(&untold).enumerate() {
+        println!("frame {k}: told {:?} {:?}\n untold {:?} {:?}", a.0, a.1, b.0, b.1);
+        assert_eq!((&a.2, &a.3), (&b.2, &b.3), "frame {k}: skipping changes no floor, height or offset");
+        assert_eq!(b.0.skipped_by_bound + b.1.skipped_by_bound, 0, "frame {k}: the travel proves nothing");
+        if k > 0 {
+            assert!(a.0.skipped_by_bound > 0 && a.0.vertices_tested < b.0.vertices_tested, "frame {k}: {:?}", a.0);
+            assert!(a.1.skipped_by_bound > 0 && a.1.probed < b.1.probed, "frame {k}: {:?}", a.1);
+        }
+    }
+}
+
+#[test]
+fn a_checked_distance_needs_no_slack() {
+    // Wrinkles 6 mm high over the ball: above 4 mm the final check probes from the
+    // patch's corners too and asks the second opinion, and a distance found so is
+    // bounded next frame without the 1 cm a single walk's answer needs. Without the
+    // second opinion on tall wrinkles, those distances are not checked and are probed
+    // again; the heights and offsets come out the same.
+    let (tess, s, ball, dist, params) = cloth_over_ball();
+    let heights = vec![0.006f32; tess.n_detail()];
+    let second_frame = |params: &PenetrationParams| {
+        let (mut ball, mut pen) = (Ball { ..ball }, Penetration::new(&tess));
+        pen.run(&tess, &s, &dist, &mut ball, params).expect("runs");
+        let first = pen.clear(&tess, &s, &heights, &mut ball, params).expect("clears");
+        ball.travel = 0.001;
+        pen.run(&tess, &s, &dist, &mut ball, params).expect("runs");
+        let second = pen.clear(&tess, &s, &heights, &mut ball, params).expect("clears");
+        (first, second, cleared(&pen, &heights))
+    };
+    let checked = second_frame(&params);
+    let unchecked = second_frame(&PenetrationParams { second_opinion_on_tall_wrinkles: false, ..params });
+    println!("checked {:?} {:?}\nunchecked {:?} {:?}", checked.0, checked.1, unchecked.0, unchecked.1);
+    assert_eq!(checked.0.probed, unchecked.0.probed);
+    assert!(checked.1.skipped_by_bound > unchecked.1.skipped_by_bound, "{:?}", checked.1);
+    assert!(checked.1.probed < unchecked.1.probed / 2, "{:?} {:?}", checked.1, unchecked.1);
+    assert_eq!(checked.2, unchecked.2, "skipping changes no height or offset");
+}
+
+#[test]
 fn wrinkle_heights_are_cleared_where_the_normal_faces_the_body() {
     // A flat cloth with 3 cm wrinkles everywhere, under a ball on the side its normals
     // face: first 1 cm above it (the heights would carry vertices into the ball), then
@@ -383,7 +451,8 @@ fn wrinkle_heights_are_cleared_where_the_normal_faces_the_body() {
     let (grid, tess, s, mid, up) = flat_cloth();
     let params = PenetrationParams::default();
     for gap in [0.01f32, -0.005] {
-        let mut ball = Ball { center: mid + (0.1 + gap) * up, radius: 0.1, probes: 0, travel: f32::INFINITY };
+        let mut ball =
+            Ball { center: mid + (0.1 + gap) * up, radius: 0.1, probes: 0, travel: f32::INFINITY, carried: None };
         let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
         let mut pen = Penetration::new(&tess);
         let run = pen.run(&tess, &s, &dist, &mut ball, &params).expect("runs");
@@ -444,7 +513,8 @@ fn a_push_out_of_the_body_waits_for_a_second_opinion() {
     let params = PenetrationParams::default();
     let mut pushed = Vec::new();
     for opinion in [false, true] {
-        let ball = Ball { center: mid + (0.1 + 0.003) * up, radius: 0.1, probes: 0, travel: f32::INFINITY };
+        let ball =
+            Ball { center: mid + (0.1 + 0.003) * up, radius: 0.1, probes: 0, travel: f32::INFINITY, carried: None };
         let dist: Vec<f32> = grid.positions.iter().map(|p| -((p - ball.center).norm() - ball.radius + 0.004)).collect();
         let mut probe = FarSheet { ball, opinion };
         let mut pen = Penetration::new(&tess);
@@ -496,7 +566,8 @@ fn a_tall_wrinkle_into_another_body_part_is_cleared_by_the_second_opinion() {
     // (the probe gives a second opinion, the clearance asks for it on tall wrinkles)
     for (opinion, ask) in [(false, true), (true, true), (true, false)] {
         let params = PenetrationParams { second_opinion_on_tall_wrinkles: ask, ..Default::default() };
-        let other = Ball { center: mid + (0.1 + 0.01) * up, radius: 0.1, probes: 0, travel: f32::INFINITY };
+        let other =
+            Ball { center: mid + (0.1 + 0.01) * up, radius: 0.1, probes: 0, travel: f32::INFINITY, carried: None };
         let mut probe = TwoParts { own_point: mid - 0.003 * up, up, other, opinion };
         let dist = vec![0.003f32; tess.n_coarse()];
         let mut pen = Penetration::new(&tess);
@@ -601,7 +672,13 @@ fn a_patch_across_two_body_parts_is_probed_from_each_corner() {
     // the ball.
     let (grid, tess, s, mid, up) = flat_cloth();
     let seeds: Vec<u32> = grid.positions.iter().map(|p| u32::from(p.x >= -1e-6)).collect();
-    let ball = Ball { center: mid + Vec3::new(-0.05, 0.0, 0.05) - 0.095 * up, radius: 0.1, probes: 0, travel: 0.0 };
+    let ball = Ball {
+        center: mid + Vec3::new(-0.05, 0.0, 0.05) - 0.095 * up,
+        radius: 0.1,
+        probes: 0,
+        travel: 0.0,
+        carried: None,
+    };
     let mut deepest = Vec::new();
     for (knows_parts, across) in [(false, true), (true, false), (true, true)] {
         let params = PenetrationParams { probe_corners_across_parts: across, ..Default::default() };
@@ -646,7 +723,7 @@ fn a_low_wrinkle_across_two_body_parts_is_checked_from_each_corner() {
     let mut deepest = Vec::new();
     for across in [false, true] {
         let params = PenetrationParams { probe_corners_across_parts: across, ..Default::default() };
-        let ball = Ball { center, radius: 1.0, probes: 0, travel: 0.0 };
+        let ball = Ball { center, radius: 1.0, probes: 0, travel: 0.0, carried: None };
         let mut probe =
             SeededParts { plane_point: mid - 0.0025 * up, up, ball, seeds: seeds.clone(), knows_parts: true };
         let dist: Vec<f32> = grid.positions.iter().map(|&p| probe.part(0, p).signed_distance).collect();

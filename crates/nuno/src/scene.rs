@@ -10,7 +10,8 @@ use nuno_coarse::{Cloth, ClothModel, CoarseError, Contact, Material, SimParams, 
 use nuno_mesh::cage::{Cage, CageParams, build_cage};
 use nuno_mesh::{MeshError, PolyMesh, Topology, Vec3};
 use nuno_proximity::{
-    Anchor, BodySurface, BodyView, CacheParams, FollowPolicy, NearestCache, Oracle, OracleAnswer, ProximityError,
+    Anchor, BodyMotion, BodySurface, BodyView, CacheParams, FollowPolicy, NearestCache, Oracle, OracleAnswer,
+    ProximityError,
 };
 
 use crate::attach::Attachments;
@@ -438,6 +439,9 @@ pub struct Garment {
     longest_edge: f32,
     scratch: Vec<Vec3>,
     detail_surface: Option<GarmentSurface>,
+    /// How the collision surface moved this frame, bone by bone, for the surface
+    /// stage's distance bounds (with `detail_surface`).
+    body_motion: Option<BodyMotion>,
     follow_weight: Vec<f32>,
     kinematic: Vec<bool>,
     /// What the surface stage did in the last frame.
@@ -1197,6 +1201,12 @@ fn build_garment(
         Some(sp) => Some(GarmentSurface::new(&cage.mesh, sp)?),
         None => None,
     };
+    // The surface stage's bounds on how the body moved, bone by bone.
+    let body_motion = detail_surface.as_ref().map(|_| {
+        let bones: Vec<u16> =
+            (0..body.skin.rest.n_vertices()).map(|v| u16::try_from(strongest(v)).unwrap_or(u16::MAX)).collect();
+        BodyMotion::new(&surface, &bones)
+    });
     Ok(Garment {
         name: spec.name,
         cage,
@@ -1222,6 +1232,7 @@ fn build_garment(
         longest_edge,
         scratch: Vec::with_capacity(n),
         detail_surface,
+        body_motion,
         follow_weight: Vec::with_capacity(n),
         kinematic: Vec::with_capacity(n),
         surface_report: SurfaceReport::default(),
@@ -1329,6 +1340,9 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
         timed(&mut stats, Stage::Penetration, || {
             let x = &g.cloth.state().x;
             distance_bounds(&g.cache, &g.collision_surface, &view, x, g.longest_edge, &mut g.distance_bound);
+            if let Some(m) = g.body_motion.as_mut() {
+                m.update(body_prev, body_cur);
+            }
         });
         let body = BodyContext {
             coarse_distance: &g.distance_bound,
@@ -1340,6 +1354,7 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
             hints: g.cache.hints(),
             inside_test: params.cache.inside_test,
             body_travel_m: body_travel,
+            body_motion: g.body_motion.as_ref(),
             grid: Some(g.cache.grid()),
             body_parts: g.cache.body_parts(),
         };

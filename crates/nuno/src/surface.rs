@@ -6,8 +6,8 @@
 use nuno_coarse::ClothModel;
 use nuno_mesh::{Face, PolyMesh, Vec3};
 use nuno_proximity::{
-    BodySurface, BodyView, InsideTest, TRACKED_WALK_STEPS, VertexGrid, locate, locate_tracked, or_nearer_around,
-    triangle_normals, walk_from,
+    BodyMotion, BodySurface, BodyView, InsideTest, TRACKED_WALK_STEPS, VertexGrid, locate, locate_tracked,
+    or_nearer_around, triangle_normals, walk_from,
 };
 use nuno_refine::{
     BodyProbe, ClearanceStats, Penetration, PenetrationParams, PenetrationStats, PnSurface, ProbeAnswer, ProbeHint,
@@ -84,6 +84,13 @@ pub struct BodyContext<'a> {
     /// The farthest a body vertex moved since the last update (m); `f32::INFINITY`
     /// when unknown (every reachable detail vertex is then probed).
     pub body_travel_m: f32,
+    /// How the body moved since the last update, part by part; `None` where unknown
+    /// (the distance bounds then use `body_travel_m` alone). The surface stage keeps a
+    /// distance to the body per detail vertex from one frame to the next and skips
+    /// the probes that this motion proves needless: on the walking try-on (pants and
+    /// blouse, CMU 02_01), where a hand or a foot moves 4–6 cm a frame, the travel
+    /// alone proves almost nothing.
+    pub body_motion: Option<&'a BodyMotion>,
     /// A grid of the collision surface's vertices (`nuno_proximity::NearestCache::grid`;
     /// positions from this frame or the frame's start), for the probes' second opinion
     /// (before a push, and on wrinkles over 4 mm found outside); `None` for none.
@@ -198,6 +205,10 @@ impl BodyProbe for WalkProbe<'_> {
 
     fn body_travel_m(&self) -> f32 {
         self.body.body_travel_m
+    }
+
+    fn moved_distance_bound(&self, then: Vec3, now: Vec3, distance_then: f32) -> f32 {
+        self.body.body_motion.map_or(f32::NEG_INFINITY, |m| m.lower_bound(then, now, distance_then))
     }
 
     fn one_part(&self, a: u32, b: u32) -> bool {
@@ -448,6 +459,7 @@ mod tests {
             coarse_distance: &[],
             inside_test: InsideTest::PseudoNormal,
             body_travel_m: f32::INFINITY,
+            body_motion: None,
             grid,
             body_parts: &[],
         }
