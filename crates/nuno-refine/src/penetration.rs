@@ -161,15 +161,17 @@ pub struct PenetrationParams {
     /// vertex: legs and forearms move 4–6 cm per frame in a walk, and that bound skips
     /// almost nothing there) or, one frame on, the probe's bound
     /// ([`BodyProbe::moved_distance_bound`]; the pipeline's follows the body bone by
-    /// bone), which is not used on patches across two body parts: there skins overlap
-    /// and a checked side can still be wrong (a wrinkle at the walking blouse's armpit
-    /// read 18.7 mm outside that was 18.7 mm inside, skipped next frame at 22 mm deep).
+    /// bone). That one is used only for distances found on the body part the patch
+    /// rests on, on patches not across two parts: where two parts meet their skins
+    /// can overlap, and the side of the nearest point changes without a surface in
+    /// between (a wrinkle at the walking blouse's armpit read 18.7 mm outside, the
+    /// oracle 18.7 mm inside; skipped the next frame, it was 22 mm deep).
     ///
     /// Measured (2026-12-18, alternating runs, medians of five): on the walking try-on
     /// (pants and blouse, CMU 02_01, `nuno simulate`) final heights probed 3,790 →
-    /// 2,386 per garment and frame, detail collision 25.5 → 21.5 ms a frame (the
-    /// frame 45.9 → 40.1 ms); on `table1`'s swaying skirt 876 → 397 final heights,
-    /// detail collision 3.46 → 2.83 ms. Before the part-by-part bound: 999 → 876
+    /// 2,394 per garment and frame, detail collision 24.0 → 21.1 ms a frame (the
+    /// frame 42.9 → 39.8 ms); on `table1`'s swaying skirt 876 → 397 final heights,
+    /// detail collision 3.67 → 3.05 ms. Before the part-by-part bound: 999 → 876
     /// final heights there, 4.20 → 3.88 ms, and none skipped in the walk.
     pub final_bounds: bool,
 }
@@ -395,7 +397,7 @@ impl Penetration {
                         let lower = self.base_bound.lower(d, p, (self.travel_total, self.runs), needed, parts);
                         if lower.0 > needed {
                             self.tested[d] = lower.0;
-                            self.base_bound.carry(d, lower, p, self.travel_total, self.runs);
+                            self.base_bound.carry(d, lower, p, (self.travel_total, self.runs));
                             stats.skipped_by_bound += 1;
                         }
                     }
@@ -506,11 +508,11 @@ impl Penetration {
             // The final point's distance from the last check, less the motion since.
             if params.final_bounds {
                 // A checked distance needs no slack.
-                let slack = if self.final_bound.checked[d] { 0.0 } else { slack };
+                let slack = if self.final_bound.trust[d].checked { 0.0 } else { slack };
                 let parts = if across { None } else { Some(&*probe) };
                 let lower = self.final_bound.lower(d, p + h * n, (self.travel_total, self.runs), margin + slack, parts);
                 if lower.0 - slack >= margin {
-                    self.final_bound.carry(d, lower, p + h * n, self.travel_total, self.runs);
+                    self.final_bound.carry(d, lower, p + h * n, (self.travel_total, self.runs));
                     stats.skipped_by_bound += 1;
                     continue;
                 }
@@ -589,12 +591,11 @@ impl Penetration {
                 if ans.signed_distance < margin { (margin - ans.signed_distance) * ans.normal } else { Vec3::zeros() };
             self.hints[d] = hint;
             if offset == Vec3::zeros() {
-                // Not on a patch across two body parts, whose skins can overlap where
-                // they meet (the armpits): there the side of the nearest point can be
-                // wrong however many walks agree on it.
-                let checked = corners.is_some() && params.second_opinion_on_tall_wrinkles && !across;
+                // (Not where two body parts meet: see `Trust::own_part`.)
+                let own_part = !across && patch.is_none_or(|tri| probe.one_part(hint.vertex, probe.seed(tri[0])));
+                let checked = own_part && corners.is_some() && params.second_opinion_on_tall_wrinkles;
                 let run = (self.travel_total, self.runs);
-                self.final_bound.set_checked(d, ans.signed_distance, p + h * n, run, checked);
+                self.final_bound.set(d, ans.signed_distance, p + h * n, run, Trust { own_part, checked });
             } else {
                 self.final_bound.forget(d);
             }
@@ -646,7 +647,10 @@ impl Penetration {
         }
         self.floor[d] = h;
         self.tested[d] = dist;
-        self.base_bound.set(d, dist, surface.positions[d], self.travel_total, self.runs);
+        // Found on the patch's own part, the patch not across two (one seed).
+        let own_part = seeds[1] == NO_SEED && seeds[2] == NO_SEED && probe.one_part(self.hints[d].vertex, seeds[0]);
+        let trust = Trust { own_part, checked: false };
+        self.base_bound.set(d, dist, surface.positions[d], (self.travel_total, self.runs), trust);
         dist
     }
 }
@@ -724,10 +728,24 @@ struct DistanceBounds {
     at: Vec<Vec3>,
     travel: Vec<f64>,
     run: Vec<u64>,
-    /// Whether the distance is a checked one: the nearest of the walks from the
-    /// patch's corners and [`BodyProbe::second_opinion`], not a single walk's, which
-    /// can end at a local minimum too far ([`PROBE_SLACK_M`]).
-    checked: Vec<bool>,
+    trust: Vec<Trust>,
+}
+
+/// How far a distance of [`DistanceBounds`] is trusted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct Trust {
+    /// The probe found it on the body part the vertex's patch rests on, on a patch
+    /// not across two parts: only then may the probe's bound for a body moving part by
+    /// part carry it ([`BodyProbe::moved_distance_bound`]). Where two parts come close
+    /// their skins can overlap (an arm sunk into the torso at the armpit), and a point
+    /// outside the nearer part can be inside the other without crossing any surface: a
+    /// wrinkle on the walking blouse's side read 12.3 mm outside the arm, as the
+    /// oracle did, and was 17.6 mm inside the torso the next frame.
+    own_part: bool,
+    /// It is a checked one: the nearest of the walks from the patch's corners and
+    /// [`BodyProbe::second_opinion`], not a single walk's, which can end at a local
+    /// minimum too far ([`PROBE_SLACK_M`]).
+    checked: bool,
 }
 
 impl DistanceBounds {
@@ -738,7 +756,7 @@ impl DistanceBounds {
             at: vec![Vec3::zeros(); n],
             travel: vec![0.0; n],
             run: vec![0; n],
-            checked: vec![false; n],
+            trust: vec![Trust::default(); n],
         }
     }
 
@@ -760,6 +778,7 @@ impl DistanceBounds {
         let moved = (p - self.at[d]).norm() + body;
         let by_travel = self.distance[d] - moved;
         if let Some(probe) = probe
+            && self.trust[d].own_part
             && self.run[d] + 1 == run
             && self.distance[d] > needed
             && !(by_travel >= needed)
@@ -777,20 +796,15 @@ impl DistanceBounds {
     /// bound gave it, that bound becomes the vertex's distance (a lower bound now, as
     /// good as a probed one for the bounds of the next run); the travel bound keeps
     /// its distance, the travel adding up.
-    fn carry(&mut self, d: usize, (lower, by_parts): (f32, bool), p: Vec3, travel_total: f64, run: u64) {
+    fn carry(&mut self, d: usize, (lower, by_parts): (f32, bool), p: Vec3, now: (f64, u64)) {
         if by_parts {
-            self.set_checked(d, lower, p, (travel_total, run), self.checked[d]);
+            self.set(d, lower, p, now, self.trust[d]);
         }
     }
 
-    fn set(&mut self, d: usize, distance: f32, p: Vec3, travel_total: f64, run: u64) {
-        self.set_checked(d, distance, p, (travel_total, run), false);
-    }
-
-    /// [`DistanceBounds::set`], saying whether `distance` was checked.
-    fn set_checked(&mut self, d: usize, distance: f32, p: Vec3, (travel_total, run): (f64, u64), checked: bool) {
+    fn set(&mut self, d: usize, distance: f32, p: Vec3, (travel_total, run): (f64, u64), trust: Trust) {
         (self.distance[d], self.at[d], self.travel[d], self.run[d]) = (distance, p, travel_total, run);
-        self.checked[d] = checked;
+        self.trust[d] = trust;
     }
 
     fn forget(&mut self, d: usize) {

@@ -269,14 +269,18 @@ struct Ball {
     /// The ball's translation since the last run, where the probe is told it (a body
     /// that moved as one part).
     carried: Option<Vec3>,
+    /// The body part the probe says its answers are on (every patch is seeded on
+    /// part 0).
+    part: u32,
 }
 
 impl BodyProbe for Ball {
     fn seed(&self, _: u32) -> u32 {
         0
     }
-    fn probe(&mut self, p: Vec3, _: &mut ProbeHint, _: u32) -> ProbeAnswer {
+    fn probe(&mut self, p: Vec3, hint: &mut ProbeHint, _: u32) -> ProbeAnswer {
         self.probes += 1;
+        *hint = ProbeHint::at(self.part);
         let d = p - self.center;
         ProbeAnswer { signed_distance: d.norm() - self.radius, normal: d.normalize() }
     }
@@ -287,6 +291,9 @@ impl BodyProbe for Ball {
         // A translated ball is as far from a point translated with it.
         self.carried.map_or(f32::NEG_INFINITY, |shift| distance_then - (now - (then + shift)).norm())
     }
+    fn one_part(&self, a: u32, b: u32) -> bool {
+        a == b
+    }
 }
 
 #[test]
@@ -295,8 +302,14 @@ fn penetration_is_found_hierarchically_and_cleared() {
     // middle of one coarse cell.
     let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
     let (tess, s) = check(&grid, TessellationParams::default());
-    let mut ball =
-        Ball { center: Vec3::new(0.05, -0.095, 0.05), radius: 0.1, probes: 0, travel: f32::INFINITY, carried: None };
+    let mut ball = Ball {
+        center: Vec3::new(0.05, -0.095, 0.05),
+        radius: 0.1,
+        probes: 0,
+        travel: f32::INFINITY,
+        carried: None,
+        part: 0,
+    };
     let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
     let params = PenetrationParams::default();
     let mut pen = Penetration::new(&tess);
@@ -327,7 +340,8 @@ fn penetration_is_found_hierarchically_and_cleared() {
 fn cloth_over_ball() -> (Tessellation, PnSurface, Ball, Vec<f32>, PenetrationParams) {
     let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
     let (tess, s) = check(&grid, TessellationParams::default());
-    let ball = Ball { center: Vec3::new(0.0, -0.6, 0.0), radius: 0.603, probes: 0, travel: 0.0, carried: None };
+    let ball =
+        Ball { center: Vec3::new(0.0, -0.6, 0.0), radius: 0.603, probes: 0, travel: 0.0, carried: None, part: 0 };
     let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
     (tess, s, ball, dist, PenetrationParams { cell_slack: 1.0, ..Default::default() })
 }
@@ -390,8 +404,8 @@ fn bounds_follow_a_body_that_carries_the_cloth() {
     let (tess, s, ball, dist, params) = cloth_over_ball();
     let heights = vec![0.003f32; tess.n_detail()];
     let shift = Vec3::new(0.05, 0.0, 0.0);
-    let frames = |told: bool| {
-        let (mut ball, mut pen, mut out) = (Ball { ..ball }, Penetration::new(&tess), Vec::new());
+    let frames = |told: bool, part: u32| {
+        let (mut ball, mut pen, mut out) = (Ball { part, ..ball }, Penetration::new(&tess), Vec::new());
         for k in 0..4 {
             let mut at = s.clone();
             at.positions.iter_mut().for_each(|p| *p += k as f32 * shift);
@@ -403,7 +417,7 @@ fn bounds_follow_a_body_that_carries_the_cloth() {
         }
         out
     };
-    let (told, untold) = (frames(true), frames(false));
+    let (told, untold) = (frames(true, 0), frames(false, 0));
     for (k, (a, b)) in told.iter().zip(&untold).enumerate() {
         println!("frame {k}: told {:?} {:?}\n untold {:?} {:?}", a.0, a.1, b.0, b.1);
         assert_eq!((&a.2, &a.3), (&b.2, &b.3), "frame {k}: skipping changes no floor, height or offset");
@@ -412,6 +426,12 @@ fn bounds_follow_a_body_that_carries_the_cloth() {
             assert!(a.0.skipped_by_bound > 0 && a.0.vertices_tested < b.0.vertices_tested, "frame {k}: {:?}", a.0);
             assert!(a.1.skipped_by_bound > 0 && a.1.probed < b.1.probed, "frame {k}: {:?}", a.1);
         }
+    }
+    // Answers found on another body part than the patches rest on (where skins can
+    // overlap) are not carried by the part's motion: as if untold.
+    for (k, (a, b)) in frames(true, 1).iter().zip(&untold).enumerate() {
+        assert_eq!((a.0.skipped_by_bound, a.1.skipped_by_bound), (0, 0), "frame {k}: {:?} {:?}", a.0, a.1);
+        assert_eq!((&a.2, &a.3), (&b.2, &b.3), "frame {k}");
     }
 }
 
@@ -451,8 +471,14 @@ fn wrinkle_heights_are_cleared_where_the_normal_faces_the_body() {
     let (grid, tess, s, mid, up) = flat_cloth();
     let params = PenetrationParams::default();
     for gap in [0.01f32, -0.005] {
-        let mut ball =
-            Ball { center: mid + (0.1 + gap) * up, radius: 0.1, probes: 0, travel: f32::INFINITY, carried: None };
+        let mut ball = Ball {
+            center: mid + (0.1 + gap) * up,
+            radius: 0.1,
+            probes: 0,
+            travel: f32::INFINITY,
+            carried: None,
+            part: 0,
+        };
         let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
         let mut pen = Penetration::new(&tess);
         let run = pen.run(&tess, &s, &dist, &mut ball, &params).expect("runs");
@@ -513,8 +539,14 @@ fn a_push_out_of_the_body_waits_for_a_second_opinion() {
     let params = PenetrationParams::default();
     let mut pushed = Vec::new();
     for opinion in [false, true] {
-        let ball =
-            Ball { center: mid + (0.1 + 0.003) * up, radius: 0.1, probes: 0, travel: f32::INFINITY, carried: None };
+        let ball = Ball {
+            center: mid + (0.1 + 0.003) * up,
+            radius: 0.1,
+            probes: 0,
+            travel: f32::INFINITY,
+            carried: None,
+            part: 0,
+        };
         let dist: Vec<f32> = grid.positions.iter().map(|p| -((p - ball.center).norm() - ball.radius + 0.004)).collect();
         let mut probe = FarSheet { ball, opinion };
         let mut pen = Penetration::new(&tess);
@@ -566,8 +598,14 @@ fn a_tall_wrinkle_into_another_body_part_is_cleared_by_the_second_opinion() {
     // (the probe gives a second opinion, the clearance asks for it on tall wrinkles)
     for (opinion, ask) in [(false, true), (true, true), (true, false)] {
         let params = PenetrationParams { second_opinion_on_tall_wrinkles: ask, ..Default::default() };
-        let other =
-            Ball { center: mid + (0.1 + 0.01) * up, radius: 0.1, probes: 0, travel: f32::INFINITY, carried: None };
+        let other = Ball {
+            center: mid + (0.1 + 0.01) * up,
+            radius: 0.1,
+            probes: 0,
+            travel: f32::INFINITY,
+            carried: None,
+            part: 0,
+        };
         let mut probe = TwoParts { own_point: mid - 0.003 * up, up, other, opinion };
         let dist = vec![0.003f32; tess.n_coarse()];
         let mut pen = Penetration::new(&tess);
@@ -678,6 +716,7 @@ fn a_patch_across_two_body_parts_is_probed_from_each_corner() {
         probes: 0,
         travel: 0.0,
         carried: None,
+        part: 0,
     };
     let mut deepest = Vec::new();
     for (knows_parts, across) in [(false, true), (true, false), (true, true)] {
@@ -723,7 +762,7 @@ fn a_low_wrinkle_across_two_body_parts_is_checked_from_each_corner() {
     let mut deepest = Vec::new();
     for across in [false, true] {
         let params = PenetrationParams { probe_corners_across_parts: across, ..Default::default() };
-        let ball = Ball { center, radius: 1.0, probes: 0, travel: 0.0, carried: None };
+        let ball = Ball { center, radius: 1.0, probes: 0, travel: 0.0, carried: None, part: 0 };
         let mut probe =
             SeededParts { plane_point: mid - 0.0025 * up, up, ball, seeds: seeds.clone(), knows_parts: true };
         let dist: Vec<f32> = grid.positions.iter().map(|&p| probe.part(0, p).signed_distance).collect();
