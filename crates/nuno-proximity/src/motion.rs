@@ -174,7 +174,9 @@ impl BodyMotion {
             self.steps.push(fit_part(members, previous, current));
         }
         self.grid.build(&self.steps);
-        self.updated = true;
+        // Positions that are not finite bound nothing.
+        self.updated =
+            self.steps.iter().all(|s| s.slack.is_finite() && s.min.iter().chain(s.max.iter()).all(|c| c.is_finite()));
     }
 
     /// A lower bound on the distance to the body now (m) of a point now at `now` that
@@ -251,7 +253,9 @@ fn fit_part(members: &[u32], previous: &[Vec3], current: &[Vec3]) -> PartStep {
     for &v in members {
         let a = previous[v as usize];
         let carried = to + rotation * (a - from);
-        departure = departure.max((current[v as usize] - carried).norm());
+        let off = (current[v as usize] - carried).norm();
+        // (`max` would drop a NaN: a position that is not finite bounds nothing.)
+        departure = if off.is_nan() { f32::INFINITY } else { departure.max(off) };
         radius = radius.max((a - from).norm());
     }
     let cos = ((rotation.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
@@ -365,6 +369,11 @@ mod tests {
         assert!((still - 0.03).abs() < 1e-4, "{still}");
         let far = motion.lower_bound(Vec3::new(0.0, 0.3, 0.0), Vec3::new(0.0, 0.3, 0.0), 0.2);
         assert!(far <= PART_REACH_M, "{far}");
+        // A non-finite position: no bound.
+        let mut broken = before.clone();
+        broken[3].x = f32::NAN;
+        motion.update(&before, &broken);
+        assert_eq!(motion.lower_bound(Vec3::new(0.0, 0.13, 0.0), Vec3::new(0.0, 0.13, 0.0), 0.03), f32::NEG_INFINITY);
         // Positions for fewer vertices than the surface has: no update.
         motion.update(&before[..10], &before[..10]);
         assert_eq!(motion.lower_bound(Vec3::zeros(), Vec3::zeros(), 0.1), f32::NEG_INFINITY);
