@@ -274,6 +274,14 @@ struct Ball {
     part: u32,
 }
 
+impl Ball {
+    /// A ball of `radius` at `center` that moved `travel` since the last run, its
+    /// answers on the patches' part, its motion not told.
+    fn new(center: Vec3, radius: f32, travel: f32) -> Ball {
+        Ball { center, radius, probes: 0, travel, carried: None, part: 0 }
+    }
+}
+
 impl BodyProbe for Ball {
     fn seed(&self, _: u32) -> u32 {
         0
@@ -471,14 +479,7 @@ fn wrinkle_heights_are_cleared_where_the_normal_faces_the_body() {
     let (grid, tess, s, mid, up) = flat_cloth();
     let params = PenetrationParams::default();
     for gap in [0.01f32, -0.005] {
-        let mut ball = Ball {
-            center: mid + (0.1 + gap) * up,
-            radius: 0.1,
-            probes: 0,
-            travel: f32::INFINITY,
-            carried: None,
-            part: 0,
-        };
+        let mut ball = Ball::new(mid + (0.1 + gap) * up, 0.1, f32::INFINITY);
         let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
         let mut pen = Penetration::new(&tess);
         let run = pen.run(&tess, &s, &dist, &mut ball, &params).expect("runs");
@@ -539,14 +540,7 @@ fn a_push_out_of_the_body_waits_for_a_second_opinion() {
     let params = PenetrationParams::default();
     let mut pushed = Vec::new();
     for opinion in [false, true] {
-        let ball = Ball {
-            center: mid + (0.1 + 0.003) * up,
-            radius: 0.1,
-            probes: 0,
-            travel: f32::INFINITY,
-            carried: None,
-            part: 0,
-        };
+        let ball = Ball::new(mid + (0.1 + 0.003) * up, 0.1, f32::INFINITY);
         let dist: Vec<f32> = grid.positions.iter().map(|p| -((p - ball.center).norm() - ball.radius + 0.004)).collect();
         let mut probe = FarSheet { ball, opinion };
         let mut pen = Penetration::new(&tess);
@@ -598,14 +592,7 @@ fn a_tall_wrinkle_into_another_body_part_is_cleared_by_the_second_opinion() {
     // (the probe gives a second opinion, the clearance asks for it on tall wrinkles)
     for (opinion, ask) in [(false, true), (true, true), (true, false)] {
         let params = PenetrationParams { second_opinion_on_tall_wrinkles: ask, ..Default::default() };
-        let other = Ball {
-            center: mid + (0.1 + 0.01) * up,
-            radius: 0.1,
-            probes: 0,
-            travel: f32::INFINITY,
-            carried: None,
-            part: 0,
-        };
+        let other = Ball::new(mid + (0.1 + 0.01) * up, 0.1, f32::INFINITY);
         let mut probe = TwoParts { own_point: mid - 0.003 * up, up, other, opinion };
         let dist = vec![0.003f32; tess.n_coarse()];
         let mut pen = Penetration::new(&tess);
@@ -762,7 +749,7 @@ fn a_low_wrinkle_across_two_body_parts_is_checked_from_each_corner() {
     let mut deepest = Vec::new();
     for across in [false, true] {
         let params = PenetrationParams { probe_corners_across_parts: across, ..Default::default() };
-        let ball = Ball { center, radius: 1.0, probes: 0, travel: 0.0, carried: None, part: 0 };
+        let ball = Ball::new(center, 1.0, 0.0);
         let mut probe =
             SeededParts { plane_point: mid - 0.0025 * up, up, ball, seeds: seeds.clone(), knows_parts: true };
         let dist: Vec<f32> = grid.positions.iter().map(|&p| probe.part(0, p).signed_distance).collect();
