@@ -736,11 +736,12 @@ struct DistanceBounds {
 struct Trust {
     /// The probe found it on the body part the vertex's patch rests on, on a patch
     /// not across two parts: only then may the probe's bound for a body moving part by
-    /// part carry it ([`BodyProbe::moved_distance_bound`]). Where two parts come close
-    /// their skins can overlap (an arm sunk into the torso at the armpit), and a point
-    /// outside the nearer part can be inside the other without crossing any surface: a
-    /// wrinkle on the walking blouse's side read 12.3 mm outside the arm, as the
-    /// oracle did, and was 17.6 mm inside the torso the next frame.
+    /// part carry it ([`BodyProbe::moved_distance_bound`]). The bound keeps the side
+    /// of a point only on a skin that does not fold through itself, and where two
+    /// parts meet skinning folds it (the armpit): there a wrinkle read 18.7 mm outside
+    /// that the oracle found 18.7 mm inside, and it was 22 mm deep the next frame,
+    /// skipped. (That patch was across two parts; the rule for an answer on another
+    /// part is a precaution, and changed neither the depth nor the cost measurably.)
     own_part: bool,
     /// It is a checked one: the nearest of the walks from the patch's corners and
     /// [`BodyProbe::second_opinion`], not a single walk's, which can end at a local
