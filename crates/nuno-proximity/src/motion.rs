@@ -28,6 +28,8 @@ pub struct BodyMotion {
     /// The vertices of each part's triangles (body vertex indices; a vertex where
     /// parts meet is in each of them).
     vertices: Vec<u32>,
+    /// Per part, the limb it belongs to (see [`BodyMotion::new`]).
+    limbs: Vec<u16>,
     /// Per part, its motion over the last frame.
     steps: Vec<PartStep>,
     /// Which parts come near each cell of a grid over the body (see [`PartGrid`]).
@@ -132,8 +134,11 @@ struct PartStep {
 
 impl BodyMotion {
     /// The parts of `surface`: each triangle joins the part of its first corner, by
-    /// `labels` (one per body vertex; empty, or too short, for a single part).
-    pub fn new(surface: &BodySurface, labels: &[u16]) -> BodyMotion {
+    /// `labels` (one per body vertex; empty, or too short, for a single part). `limbs`
+    /// (per body vertex, the same way) groups the parts into limbs, each part taking
+    /// its first vertex's: where parts of two limbs come near a point, no bound is
+    /// given (see [`BodyMotion::lower_bound`]).
+    pub fn new(surface: &BodySurface, labels: &[u16], limbs: &[u16]) -> BodyMotion {
         let label = |v: u32| labels.get(v as usize).copied().unwrap_or(0);
         let mut parts: Vec<u16> = surface.triangles().iter().map(|t| label(t[0])).collect();
         parts.sort_unstable();
@@ -144,9 +149,11 @@ impl BodyMotion {
             members[index(label(t[0]))].extend_from_slice(t);
         }
         let (mut ranges, mut vertices) = (Vec::with_capacity(parts.len()), Vec::new());
+        let mut part_limbs = Vec::with_capacity(parts.len());
         for mut m in members {
             m.sort_unstable();
             m.dedup();
+            part_limbs.push(m.first().and_then(|&v| limbs.get(v as usize)).copied().unwrap_or(0));
             let start = vertices.len();
             vertices.extend(m);
             ranges.push(start..vertices.len());
@@ -155,6 +162,7 @@ impl BodyMotion {
             steps: Vec::with_capacity(ranges.len()),
             ranges,
             vertices,
+            limbs: part_limbs,
             grid: PartGrid::default(),
             updated: false,
         }
@@ -182,7 +190,10 @@ impl BodyMotion {
     /// A lower bound on the distance to the body now (m) of a point now at `now` that
     /// was at `then` at the frame's start, `distance_then` from the body there (the
     /// distance to the surface's triangles, positive outside); `f32::NEG_INFINITY`
-    /// where it bounds nothing (the point was inside, or no update was made).
+    /// where it bounds nothing: the point was inside, no update was made, or boxes of
+    /// parts of two limbs come within `distance_then` and 3 cm of its path (there the
+    /// skin folds through itself, and the sign of a nearest-feature distance can
+    /// change with no surface crossed).
     ///
     /// Per part it is the larger of the distance to the part's box and
     /// `distance_then` less the point's departure from the part's rigid motion and the
@@ -200,9 +211,18 @@ impl BodyMotion {
         let Some(mask) = self.grid.mask(now) else { return best };
         let (lo, hi) = (then.inf(&now), then.sup(&now));
         let listed = (0..self.steps.len().min(64)).filter(|&k| mask & (1 << k) != 0);
-        for s in listed.chain(64..self.steps.len()).map(|k| &self.steps[k]) {
+        let mut limb = None;
+        for k in listed.chain(64..self.steps.len()) {
+            let s = &self.steps[k];
             // The gap between the point's path and the part's box, axis by axis.
             let gap = (s.min - hi).sup(&(lo - s.max)).sup(&Vec3::zeros()).norm();
+            // Two limbs near: where they meet, skinning folds the skin through itself,
+            // and a point's nearest sheet can change sides without the point crossing
+            // any (the walking blouse's side, 19 mm outside one frame, 23.5 mm inside
+            // the next, the distance never under 19 mm in between).
+            if gap < distance_then + LIMB_REACH_M && *limb.get_or_insert(self.limbs[k]) != self.limbs[k] {
+                return f32::NEG_INFINITY;
+            }
             if gap >= best {
                 continue;
             }
@@ -213,6 +233,11 @@ impl BodyMotion {
         best
     }
 }
+
+/// How much nearer than the point's distance another limb's box must come for
+/// [`BodyMotion::lower_bound`] to give no bound (m): a limb sweeps 3 cm past a point
+/// in a frame of a walk.
+const LIMB_REACH_M: f32 = 0.03;
 
 /// The rigid motion of the vertices `members` from `previous` to `current`, with its
 /// slack (see [`PartStep`]).
@@ -281,10 +306,15 @@ mod tests {
     use crate::closest_point_on_triangle;
     use nuno_mesh::shapes;
 
-    /// Two balls, each with its own label: one turned and moved, one still.
+    /// Two balls of 10 cm, each with its own label, the second's centre 0.5 m along x.
     fn two_balls() -> (BodySurface, Vec<u16>, Vec<Vec3>) {
+        balls_apart(0.5)
+    }
+
+    /// Two balls of 10 cm, each with its own label, centres `apart` (m) along x.
+    fn balls_apart(apart: f32) -> (BodySurface, Vec<u16>, Vec<Vec3>) {
         let mut mesh = shapes::uv_sphere(Vec3::zeros(), 0.1, 24, 12);
-        let other = shapes::uv_sphere(Vec3::new(0.5, 0.0, 0.0), 0.1, 24, 12);
+        let other = shapes::uv_sphere(Vec3::new(apart, 0.0, 0.0), 0.1, 24, 12);
         let offset = mesh.n_vertices() as u32;
         let mut labels = vec![0u16; mesh.n_vertices()];
         labels.extend(std::iter::repeat_n(1u16, other.n_vertices()));
@@ -313,7 +343,7 @@ mod tests {
         let shift = Vec3::new(0.0, 0.03, 0.0);
         let after: Vec<Vec3> =
             before.iter().zip(&labels).map(|(p, &l)| if l == 0 { turn * p + shift } else { *p }).collect();
-        let mut motion = BodyMotion::new(&surface, &labels);
+        let mut motion = BodyMotion::new(&surface, &labels, &[]);
         motion.update(&before, &after);
         // 2 cm off the first ball, carried along with it: nearly 2 cm still, where the
         // farthest vertex moved 3 cm and more. What goes is the chord's departure from
@@ -341,7 +371,7 @@ mod tests {
             .zip(&labels)
             .map(|(p, &l)| if l == 0 { Vec3::new(p.x, 0.8 * p.y, p.z) } else { p + Vec3::new(-0.05, 0.0, 0.0) })
             .collect();
-        let mut motion = BodyMotion::new(&surface, &labels);
+        let mut motion = BodyMotion::new(&surface, &labels, &[]);
         motion.update(&before, &after);
         let mut checked = 0;
         for k in 0..200 {
@@ -357,9 +387,30 @@ mod tests {
     }
 
     #[test]
+    fn no_bound_where_two_limbs_come_near() {
+        // Midway between balls 3 cm apart: as two parts of one limb they bound the
+        // still point; as two limbs, not.
+        let (surface, labels, before) = balls_apart(0.23);
+        let mid = Vec3::new(0.115, 0.0, 0.0);
+        let d = distance(&surface, &before, mid);
+        for (limbs, bounded) in [(vec![], true), (labels.clone(), false)] {
+            let mut motion = BodyMotion::new(&surface, &labels, &limbs);
+            motion.update(&before, &before);
+            let bound = motion.lower_bound(mid, mid, d);
+            assert_eq!(bound > 0.0, bounded, "limbs {:?}: {bound}", limbs.first());
+        }
+        // Near one ball, the other limb far: bounded.
+        let (surface, labels, before) = two_balls();
+        let mut motion = BodyMotion::new(&surface, &labels, &labels);
+        motion.update(&before, &before);
+        let near = Vec3::new(-0.12, 0.0, 0.0);
+        assert!(motion.lower_bound(near, near, distance(&surface, &before, near)) > 0.019);
+    }
+
+    #[test]
     fn no_bound_without_an_update_or_from_inside() {
         let (surface, labels, before) = two_balls();
-        let mut motion = BodyMotion::new(&surface, &labels);
+        let mut motion = BodyMotion::new(&surface, &labels, &[]);
         assert_eq!(motion.lower_bound(Vec3::zeros(), Vec3::zeros(), 0.1), f32::NEG_INFINITY);
         motion.update(&before, &before);
         assert_eq!(motion.lower_bound(Vec3::zeros(), Vec3::zeros(), -0.01), f32::NEG_INFINITY);

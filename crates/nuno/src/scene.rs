@@ -11,7 +11,7 @@ use nuno_mesh::cage::{Cage, CageParams, build_cage};
 use nuno_mesh::{MeshError, PolyMesh, Topology, Vec3};
 use nuno_proximity::{
     Anchor, BodyMotion, BodySurface, BodyView, CacheParams, FollowPolicy, NearestCache, Oracle, OracleAnswer,
-    ProximityError,
+    ProximityError, VertexGrid,
 };
 
 use crate::attach::Attachments;
@@ -439,13 +439,23 @@ pub struct Garment {
     longest_edge: f32,
     scratch: Vec<Vec3>,
     detail_surface: Option<GarmentSurface>,
-    /// How the collision surface moved this frame, bone by bone, for the surface
-    /// stage's distance bounds (with `detail_surface`).
-    body_motion: Option<BodyMotion>,
+    /// What the surface stage reads of the body beyond the cache (with
+    /// `detail_surface`).
+    detail_body: Option<DetailBody>,
     follow_weight: Vec<f32>,
     kinematic: Vec<bool>,
     /// What the surface stage did in the last frame.
     pub surface_report: SurfaceReport,
+}
+
+/// What a garment's surface stage reads of the body beyond the cache, this frame.
+#[derive(Clone, Debug)]
+struct DetailBody {
+    /// How the collision surface moved this frame, bone by bone: the distance bounds.
+    motion: BodyMotion,
+    /// A grid of the collision surface's vertices at the frame's end: the probes'
+    /// second opinion.
+    grid: VertexGrid,
 }
 
 impl Garment {
@@ -1202,10 +1212,10 @@ fn build_garment(
         None => None,
     };
     // The surface stage's bounds on how the body moved, bone by bone.
-    let body_motion = detail_surface.as_ref().map(|_| {
+    let detail_body = detail_surface.as_ref().map(|_| {
         let bones: Vec<u16> =
             (0..body.skin.rest.n_vertices()).map(|v| u16::try_from(strongest(v)).unwrap_or(u16::MAX)).collect();
-        BodyMotion::new(&surface, &bones)
+        DetailBody { motion: BodyMotion::new(&surface, &bones, cache.body_parts()), grid: VertexGrid::default() }
     });
     Ok(Garment {
         name: spec.name,
@@ -1232,7 +1242,7 @@ fn build_garment(
         longest_edge,
         scratch: Vec::with_capacity(n),
         detail_surface,
-        body_motion,
+        detail_body,
         follow_weight: Vec::with_capacity(n),
         kinematic: Vec::with_capacity(n),
         surface_report: SurfaceReport::default(),
@@ -1340,8 +1350,9 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
         timed(&mut stats, Stage::Penetration, || {
             let x = &g.cloth.state().x;
             distance_bounds(&g.cache, &g.collision_surface, &view, x, g.longest_edge, &mut g.distance_bound);
-            if let Some(m) = g.body_motion.as_mut() {
-                m.update(body_prev, body_cur);
+            if let Some(b) = g.detail_body.as_mut() {
+                b.motion.update(body_prev, body_cur);
+                b.grid.rebuild(g.collision_surface.vertices(), &BodyView::still(body_cur));
             }
         });
         let body = BodyContext {
@@ -1354,8 +1365,10 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
             hints: g.cache.hints(),
             inside_test: params.cache.inside_test,
             body_travel_m: body_travel,
-            body_motion: g.body_motion.as_ref(),
-            grid: Some(g.cache.grid()),
+            body_motion: g.detail_body.as_ref().map(|b| &b.motion),
+            // The frame's end, as the probes see it (the cache's grid holds its
+            // start, and a limb moves centimetres in between).
+            grid: Some(g.detail_body.as_ref().map_or(g.cache.grid(), |b| &b.grid)),
             body_parts: g.cache.body_parts(),
         };
         g.surface_report = ds.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;

@@ -91,9 +91,14 @@ pub struct BodyContext<'a> {
     /// blouse, CMU 02_01), where a hand or a foot moves 4–6 cm a frame, the travel
     /// alone proves almost nothing.
     pub body_motion: Option<&'a BodyMotion>,
-    /// A grid of the collision surface's vertices (`nuno_proximity::NearestCache::grid`;
-    /// positions from this frame or the frame's start), for the probes' second opinion
-    /// (before a push, and on wrinkles over 4 mm found outside); `None` for none.
+    /// A grid of the collision surface's vertices, for the probes' second opinion
+    /// (before a push, and on wrinkles over 4 mm found outside); `None` for none. Best
+    /// at this frame's positions (the view's): the pipeline rebuilds one per frame for
+    /// the surface stage. One from the frame's start (the coarse cache's,
+    /// `nuno_proximity::NearestCache::grid`) also serves, its walks starting where a
+    /// limb was: with it the walking blouse had 0.019% of its checked detail vertices
+    /// deeper than 2 mm (CMU 02_01) and the dancing one 0.068% (05_06), against 0.014%
+    /// and 0.037% with this frame's (`crates/nuno/tests/surface_real.rs`).
     pub grid: Option<&'a VertexGrid>,
     /// Per body vertex, a label of the body part it is on (a limb, the torso: vertices
     /// with the same label are on one part); empty where unknown (every patch is then
