@@ -1,4 +1,4 @@
-use crate::{BodySurface, BodyView, OTHER_PART_APART_M, Oracle, ProximityError, Vec3, VertexGrid};
+use crate::{BodySurface, BodyView, Oracle, ProximityError, Vec3, VertexGrid};
 use nuno_mesh::Adjacency;
 use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 use std::sync::Arc;
@@ -580,13 +580,11 @@ impl NearestCache {
         let found = match self.parts.get(v as usize) {
             // Also a vertex of another labelled part facing this one, however near.
             Some(&part) => {
-                let apart2 = OTHER_PART_APART_M * OTHER_PART_APART_M;
                 let nv = view.vertex_pseudo_normal(surface, v);
                 let parts = &self.parts;
-                self.grid.nearest_within_where(p, reach * reach, |w, q| {
-                    (q - at).norm_squared() > apart2
-                        || (parts.get(w as usize).is_some_and(|&pw| pw != part)
-                            && view.vertex_pseudo_normal(surface, w).dot(&nv) < FACING_COS)
+                self.grid.nearest_part_away_or(p, reach * reach, at, |w| {
+                    parts.get(w as usize).is_some_and(|&pw| pw != part)
+                        && view.vertex_pseudo_normal(surface, w).dot(&nv) < FACING_COS
                 })
             }
             None => self.grid.nearest_part_away(p, reach * reach, at),

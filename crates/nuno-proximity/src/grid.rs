@@ -98,8 +98,21 @@ impl VertexGrid {
     /// [`VertexGrid::nearest_within`] among the vertices another body part away from
     /// `at`: more than [`OTHER_PART_APART_M`] from it.
     pub fn nearest_part_away(&self, p: Vec3, within2: f32, at: Vec3) -> Option<(u32, f32)> {
+        self.nearest_part_away_or(p, within2, at, |_| false)
+    }
+
+    /// [`VertexGrid::nearest_part_away`], also counting as another part a vertex
+    /// nearer to `at` that `other(vertex)` says is one (a vertex labelled another
+    /// part, say).
+    pub fn nearest_part_away_or(
+        &self,
+        p: Vec3,
+        within2: f32,
+        at: Vec3,
+        mut other: impl FnMut(u32) -> bool,
+    ) -> Option<(u32, f32)> {
         let apart2 = OTHER_PART_APART_M * OTHER_PART_APART_M;
-        self.nearest_within_where(p, within2, |_, q| (q - at).norm_squared() > apart2)
+        self.nearest_within_where(p, within2, |w, q| (q - at).norm_squared() > apart2 || other(w))
     }
 
     /// [`VertexGrid::nearest_within`] among the vertices `keep(vertex, position)`

@@ -35,6 +35,8 @@ pub struct BodyMotion {
     /// Which parts come near each cell of a grid over the body (see [`PartGrid`]).
     grid: PartGrid,
     updated: bool,
+    /// How many positions an update needs: one past the largest vertex of a part.
+    n_positions: usize,
 }
 
 /// A coarse grid over the body's box, each cell with a mask of the parts whose box
@@ -158,7 +160,9 @@ impl BodyMotion {
             vertices.extend(m);
             ranges.push(start..vertices.len());
         }
+        let n_positions = vertices.iter().max().map_or(0, |&v| v as usize + 1);
         BodyMotion {
+            n_positions,
             steps: Vec::with_capacity(ranges.len()),
             ranges,
             vertices,
@@ -173,8 +177,7 @@ impl BodyMotion {
     pub fn update(&mut self, previous: &[Vec3], current: &[Vec3]) {
         self.steps.clear();
         self.updated = false;
-        let n = previous.len().min(current.len());
-        if self.vertices.iter().any(|&v| v as usize >= n) {
+        if previous.len().min(current.len()) < self.n_positions {
             return;
         }
         for range in &self.ranges {

@@ -395,12 +395,11 @@ impl Penetration {
                     // is beyond reach.
                     if self.tested[d].is_nan() {
                         let p = surface.positions[d];
-                        let needed = reach(s).max(params.margin_m);
-                        let parts = if across { None } else { Some(&*probe) };
-                        let lower = self.base_bound.lower(d, p, (self.travel_total, self.runs), needed, parts);
+                        let (needed, now) = (reach(s).max(params.margin_m), self.clock());
+                        let lower = self.base_bound.lower(d, p, now, needed, probe);
                         if lower.0 > needed {
                             self.tested[d] = lower.0;
-                            self.base_bound.carry(d, lower, p, (self.travel_total, self.runs));
+                            self.base_bound.carry(d, lower, p, now);
                             stats.skipped_by_bound += 1;
                         }
                     }
@@ -431,6 +430,12 @@ impl Penetration {
 }
 
 impl Penetration {
+    /// The body travel summed so far and the runs so far: when a distance bound is set
+    /// or read.
+    fn clock(&self) -> (f64, u64) {
+        (self.travel_total, self.runs)
+    }
+
     /// Each detail vertex's base-point distance to the body from the last run (m,
     /// negative inside): probed, or a lower bound carried from an earlier frame; NaN
     /// where the vertex was not looked at (its coarse triangle does not touch).
@@ -512,10 +517,10 @@ impl Penetration {
             if params.final_bounds {
                 // A checked distance needs no slack.
                 let slack = if self.final_bound.trust[d].checked { 0.0 } else { slack };
-                let parts = if across { None } else { Some(&*probe) };
-                let lower = self.final_bound.lower(d, p + h * n, (self.travel_total, self.runs), margin + slack, parts);
+                let now = self.clock();
+                let lower = self.final_bound.lower(d, p + h * n, now, margin + slack, probe);
                 if lower.0 - slack >= margin {
-                    self.final_bound.carry(d, lower, p + h * n, (self.travel_total, self.runs));
+                    self.final_bound.carry(d, lower, p + h * n, now);
                     stats.skipped_by_bound += 1;
                     continue;
                 }
@@ -597,8 +602,8 @@ impl Penetration {
                 // (Not where two body parts meet: see `Trust::own_part`.)
                 let own_part = !across && patch.is_none_or(|tri| probe.one_part(hint.vertex, probe.seed(tri[0])));
                 let checked = own_part && corners.is_some() && params.second_opinion_on_tall_wrinkles;
-                let run = (self.travel_total, self.runs);
-                self.final_bound.set(d, ans.signed_distance, p + h * n, run, Trust { own_part, checked });
+                let now = self.clock();
+                self.final_bound.set(d, ans.signed_distance, p + h * n, now, Trust { own_part, checked });
             } else {
                 self.final_bound.forget(d);
             }
@@ -653,7 +658,7 @@ impl Penetration {
         // Found on the patch's own part, the patch not across two (one seed).
         let own_part = seeds[1] == NO_SEED && seeds[2] == NO_SEED && probe.one_part(self.hints[d].vertex, seeds[0]);
         let trust = Trust { own_part, checked: false };
-        self.base_bound.set(d, dist, surface.positions[d], (self.travel_total, self.runs), trust);
+        self.base_bound.set(d, dist, surface.positions[d], self.clock(), trust);
         dist
     }
 }
@@ -776,17 +781,12 @@ impl DistanceBounds {
         p: Vec3,
         (travel_total, run): (f64, u64),
         needed: f32,
-        probe: Option<&dyn BodyProbe>,
+        probe: &dyn BodyProbe,
     ) -> (f32, bool) {
         let body = (travel_total - self.travel[d]) as f32;
         let moved = (p - self.at[d]).norm() + body;
         let by_travel = self.distance[d] - moved;
-        if let Some(probe) = probe
-            && self.trust[d].own_part
-            && self.run[d] + 1 == run
-            && self.distance[d] > needed
-            && !(by_travel >= needed)
-        {
+        if self.trust[d].own_part && self.run[d] + 1 == run && self.distance[d] > needed && !(by_travel >= needed) {
             // (The travel bound is NaN after an unknown, infinite travel.)
             let by_parts = probe.moved_distance_bound(self.at[d], p, self.distance[d]);
             if !(by_parts <= by_travel) {

@@ -438,23 +438,24 @@ pub struct Garment {
     /// Longest edge of the collision region at rest, with 50% for skinning stretch (m).
     longest_edge: f32,
     scratch: Vec<Vec3>,
-    detail_surface: Option<GarmentSurface>,
-    /// What the surface stage reads of the body beyond the cache (with
-    /// `detail_surface`).
-    detail_body: Option<DetailBody>,
+    /// The visible surface and what its stage reads of the body beyond the cache.
+    surface_stage: Option<SurfaceStage>,
     follow_weight: Vec<f32>,
     kinematic: Vec<bool>,
     /// What the surface stage did in the last frame.
     pub surface_report: SurfaceReport,
 }
 
-/// What a garment's surface stage reads of the body beyond the cache, this frame.
+/// A garment's visible surface, with what its stage reads of the body beyond the
+/// cache, this frame.
 #[derive(Clone, Debug)]
-struct DetailBody {
+struct SurfaceStage {
+    surface: GarmentSurface,
     /// How the collision surface moved this frame, bone by bone: the distance bounds.
     motion: BodyMotion,
     /// A grid of the collision surface's vertices at the frame's end: the probes'
-    /// second opinion.
+    /// second opinion (the cache's holds the frame's start, and a limb moves
+    /// centimetres in between).
     grid: VertexGrid,
 }
 
@@ -491,7 +492,7 @@ impl Garment {
     /// The visible detail surface (positions, normals, fixed index buffer), if the
     /// garment has one.
     pub fn detail_surface(&self) -> Option<&GarmentSurface> {
-        self.detail_surface.as_ref()
+        self.surface_stage.as_ref().map(|d| &d.surface)
     }
 
     /// The closure pair ends ([`closure_overlaps`]' order) that lie on the other side
@@ -691,7 +692,7 @@ impl Scene {
         let Some(gr) = self.garments.get_mut(g) else { return Vec::new() };
         gr.fit_oracles(epoch, &self.body_cur);
         let (region, off) = gr.oracles();
-        let Some(ds) = gr.detail_surface.as_ref() else { return Vec::new() };
+        let Some(ds) = gr.detail_surface() else { return Vec::new() };
         let (tess, passes) = (ds.tessellation(), &gr.passes_forearms);
         let patch_passes = |k: usize| {
             let (t, _) = tess.owner(k);
@@ -855,11 +856,21 @@ fn strongest_joint(body: &Body, v: usize) -> usize {
 struct BodyTables {
     parts: Arc<[u16]>,
     rest: Arc<[Vec3]>,
+    /// Per body vertex, the joint that moves it most: the bones of the surface
+    /// stage's `BodyMotion`.
+    bones: Vec<u16>,
 }
 
 impl BodyTables {
     fn new(body: &Body) -> BodyTables {
-        BodyTables { parts: body_part_of_vertices(body), rest: Arc::from(body.skin.rest.positions.as_slice()) }
+        let strongest: Vec<usize> = (0..body.skin.rest.n_vertices()).map(|v| strongest_joint(body, v)).collect();
+        let part = body_parts_of_joints(&body.skeleton);
+        BodyTables {
+            parts: strongest.iter().map(|&j| part[j]).collect(),
+            rest: Arc::from(body.skin.rest.positions.as_slice()),
+            // (A rig of more than 65,535 joints shares the last label.)
+            bones: strongest.iter().map(|&j| u16::try_from(j).unwrap_or(u16::MAX)).collect(),
+        }
     }
 
     /// Gives `cache` the tables (shared, not copied).
@@ -867,13 +878,6 @@ impl BodyTables {
         cache.set_body_parts(Arc::clone(&self.parts));
         cache.set_rest_positions(Arc::clone(&self.rest));
     }
-}
-
-/// Per body vertex, the body part of the joint that moves it most
-/// ([`body_parts_of_joints`]).
-fn body_part_of_vertices(body: &Body) -> Arc<[u16]> {
-    let part = body_parts_of_joints(&body.skeleton);
-    (0..body.skin.rest.n_vertices()).map(|v| part[strongest_joint(body, v)]).collect()
 }
 
 /// Per joint of `skeleton`, a label of the body part it moves: the joint itself or its
@@ -1207,16 +1211,16 @@ fn build_garment(
     let attachments = Attachments::new(attached, &model, spec.sim.strain_limit.map(|l| l.max_strain));
     let cloth = Cloth::new(model, State::at_rest(x0), spec.sim).map_err(coarse_err)?;
     let longest_edge = 1.5 * surface.longest_edge(view.current);
-    let detail_surface = match spec.surface {
-        Some(sp) => Some(GarmentSurface::new(&cage.mesh, sp)?),
+    let surface_stage = match spec.surface {
+        Some(sp) => Some(SurfaceStage {
+            surface: GarmentSurface::new(&cage.mesh, sp)?,
+            // The distance bounds follow the body bone by bone, and give none where
+            // two limbs meet.
+            motion: BodyMotion::new(&surface, &tables.bones, &tables.parts),
+            grid: VertexGrid::default(),
+        }),
         None => None,
     };
-    // The surface stage's bounds on how the body moved, bone by bone.
-    let detail_body = detail_surface.as_ref().map(|_| {
-        let bones: Vec<u16> =
-            (0..body.skin.rest.n_vertices()).map(|v| u16::try_from(strongest(v)).unwrap_or(u16::MAX)).collect();
-        DetailBody { motion: BodyMotion::new(&surface, &bones, cache.body_parts()), grid: VertexGrid::default() }
-    });
     Ok(Garment {
         name: spec.name,
         cage,
@@ -1241,8 +1245,7 @@ fn build_garment(
         distance_bound: vec![0.0; n],
         longest_edge,
         scratch: Vec::with_capacity(n),
-        detail_surface,
-        detail_body,
+        surface_stage,
         follow_weight: Vec::with_capacity(n),
         kinematic: Vec::with_capacity(n),
         surface_report: SurfaceReport::default(),
@@ -1345,15 +1348,13 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
     if params.follow != FollowPolicy::None {
         timed(&mut stats, Stage::Record, || record(g, &view));
     }
-    if let Some(ds) = g.detail_surface.as_mut() {
+    if let Some(stage) = g.surface_stage.as_mut() {
         // Where the particles ended the frame, for which faces touch the body.
         timed(&mut stats, Stage::Penetration, || {
             let x = &g.cloth.state().x;
             distance_bounds(&g.cache, &g.collision_surface, &view, x, g.longest_edge, &mut g.distance_bound);
-            if let Some(b) = g.detail_body.as_mut() {
-                b.motion.update(body_prev, body_cur);
-                b.grid.rebuild(g.collision_surface.vertices(), &BodyView::still(body_cur));
-            }
+            stage.motion.update(body_prev, body_cur);
+            stage.grid.rebuild(g.collision_surface.vertices(), &BodyView::still(body_cur));
         });
         let body = BodyContext {
             coarse_distance: &g.distance_bound,
@@ -1365,13 +1366,11 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
             hints: g.cache.hints(),
             inside_test: params.cache.inside_test,
             body_travel_m: body_travel,
-            body_motion: g.detail_body.as_ref().map(|b| &b.motion),
-            // The frame's end, as the probes see it (the cache's grid holds its
-            // start, and a limb moves centimetres in between).
-            grid: Some(g.detail_body.as_ref().map_or(g.cache.grid(), |b| &b.grid)),
+            body_motion: Some(&stage.motion),
+            grid: Some(&stage.grid),
             body_parts: g.cache.body_parts(),
         };
-        g.surface_report = ds.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;
+        g.surface_report = stage.surface.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;
     }
     Ok(stats)
 }
@@ -1481,8 +1480,8 @@ fn restart(g: &mut Garment, frame: &FrameInputs<'_>, at_start: bool) -> Result<(
     }
     update_proximity(g, &at, frame.epoch);
     g.anchors.clone_from(&g.rest_anchors);
-    if let Some(ds) = g.detail_surface.as_mut() {
-        ds.reset();
+    if let Some(stage) = g.surface_stage.as_mut() {
+        stage.surface.reset();
     }
     g.overstretched = false;
     Ok(())

@@ -238,11 +238,8 @@ impl BodyProbe for WalkProbe<'_> {
         // With the labels, the walking blouse's checked detail vertices deeper than
         // 2 mm went 0.024 → 0.019% (CMU 02_01) and 0.071 → 0.068% (05_06), the other
         // garments within 0.001 points, for 1.7% more detail collision on the try-on.
-        let (parts, at) = (self.body.body_parts, view.position(v));
-        let part_of = |w: u32| parts.get(w as usize).copied();
-        let apart2 = nuno_proximity::OTHER_PART_APART_M * nuno_proximity::OTHER_PART_APART_M;
-        let away = |w: u32, q: Vec3| (q - at).norm_squared() > apart2 || part_of(w) != part_of(v);
-        if let Some((w, _)) = grid.nearest_within_where(p, reach2, away) {
+        let part_of = |w: u32| self.body.body_parts.get(w as usize).copied();
+        if let Some((w, _)) = grid.nearest_part_away_or(p, reach2, view.position(v), |w| part_of(w) != part_of(v)) {
             let (end, _) = walk_from(surface, view, p, w, SECOND_OPINION_WALK_STEPS);
             c = or_nearer_around(surface, view, p, c, end, self.body.inside_test);
         }
