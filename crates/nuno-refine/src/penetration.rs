@@ -170,11 +170,13 @@ pub struct PenetrationParams {
     /// Measured (2026-12-18, alternating runs, medians of five), the pipeline's bound
     /// against the travel alone: on the walking try-on (pants and blouse, CMU 02_01,
     /// `nuno simulate`) final heights probed 3,790 → 2,394 per garment and frame and
-    /// detail collision 24.0 → 21.1 ms a frame (the frame 42.9 → 39.8 ms); with no
-    /// bound where two limbs come near (`nuno_proximity::BodyMotion::lower_bound`) and
-    /// the second opinion on this frame's grid, 22.0 → 19.6 ms against the travel
-    /// alone. On `table1`'s swaying skirt 876 → 438 final heights, detail collision
-    /// 3.52 → 3.16 ms. Before the part-by-part bound: 999 → 876
+    /// detail collision 24.0 → 21.1 ms a frame (the frame 42.9 → 39.8 ms). With no
+    /// bound where two limbs come near (`nuno_proximity::BodyMotion::lower_bound`),
+    /// the pipeline's default, most of that goes: the blouse's sides and the pants'
+    /// hips are near two limbs, and 3,280 final heights are probed (518 skipped,
+    /// against 1,417 without that rule); detail collision 23.6 → 23.6 ms against the
+    /// travel alone (the frame 42.7 → 41.2 ms). On `table1`'s swaying skirt 876 → 438
+    /// final heights, detail collision 3.52 → 3.17 ms. Before the part-by-part bound: 999 → 876
     /// final heights there, 4.20 → 3.88 ms, and none skipped in the walk.
     pub final_bounds: bool,
 }
