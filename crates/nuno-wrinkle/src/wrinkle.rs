@@ -56,7 +56,9 @@ pub struct WrinkleParams {
     /// 82.2% and 67.9 → 71.9%.
     pub allowance_over_base: bool,
     /// Passes of the edge-length constraint per frame. Default 2: a tent of heights
-    /// settles in a few frames; more passes cost ~15 µs each on a 10,900-vertex garment.
+    /// settles in a few frames. The first pass looks at every detail edge, a later one
+    /// only at those next to a height the pass before changed: on `table1`'s
+    /// 11,052-vertex skirt about 0.33 and 0.22 ms.
     pub length_passes: u32,
     /// `h_normal` of eq. 13 (m): heights above it shade with the deformed normal only.
     /// Default 0.004 m, about a wrinkle's amplitude on a 6-segment dress.
@@ -191,6 +193,9 @@ pub struct WrinkleStats {
     /// Detail triangles whose heights the fold guard lowered
     /// ([`WrinkleParams::min_area_ratio`]; a triangle lowered in two passes counts twice).
     pub unfolded: usize,
+    /// Detail edges M12's length passes looked at, over all passes (a later pass skips
+    /// an edge that cannot come out differently: see [`WrinkleParams::length_passes`]).
+    pub length_checks: usize,
     /// Detail vertices whose PN normal vanished (the coarse faces around them collapsed
     /// to no area), held at their floor.
     pub without_normal: usize,
@@ -221,6 +226,12 @@ pub struct Wrinkles {
     edge_faces: Vec<u8>,
     edge_flat: Vec<u8>,
     base_stretched: Vec<bool>,
+    /// Per detail vertex: when M12's edge passes last changed its height, counted in
+    /// edge visits from 1 (0: not this frame).
+    changed_at: Vec<u32>,
+    /// Every M12 pass looks at every edge (false; tests compare this with the
+    /// skipping).
+    full_length_passes: bool,
     guard: FoldGuard,
 }
 
@@ -303,6 +314,8 @@ impl Wrinkles {
         Ok(Wrinkles {
             edge_flat: vec![0; edge_faces.len()],
             base_stretched: vec![false; edge_faces.len()],
+            changed_at: vec![0; tess.n_detail()],
+            full_length_passes: false,
             guard: FoldGuard::new(tess),
             edge_faces,
             h: vec![0.0; nd],
@@ -584,9 +597,25 @@ impl Wrinkles {
         for (d, h) in self.h.iter_mut().enumerate() {
             *h = h.max(0.0).max(floor_of(d));
         }
-        for _ in 0..params.length_passes {
+        // An edge looked at in the last pass without a change, whose ends have not
+        // changed since, would come out the same again: later passes skip it. On
+        // `table1`'s skirt the first pass corrects 0–4,000 of the 32,940 detail edges
+        // a frame, and the second skips 22,000–32,940 (the heights come out the same
+        // to the bit; that scene's wrinkle step, replayed, 2.10 → 2.00 ms). Visits are
+        // counted in `u32`; a tessellation too large for that is looked at in full in
+        // every pass.
+        self.changed_at.fill(0);
+        let n_edges = tess.detail_edges().len() as u32;
+        let counted =
+            u64::from(n_edges) * u64::from(params.length_passes) < u64::from(u32::MAX) && !self.full_length_passes;
+        for pass in 0..params.length_passes {
             for (e, &[a, b]) in tess.detail_edges().iter().enumerate() {
                 let (a, b) = (a as usize, b as usize);
+                let visit = pass.wrapping_mul(n_edges).wrapping_add(e as u32 + 1);
+                if counted && pass > 0 && self.changed_at[a].max(self.changed_at[b]) < visit - n_edges {
+                    continue;
+                }
+                stats.length_checks += 1;
                 if self.h[a] == self.h[b] && self.h[a] == 0.0 {
                     // Both on the base surface: the limit is at least the base length.
                     continue;
@@ -630,6 +659,8 @@ impl Wrinkles {
                 let up = up + (down - (self.h[hi] - new_hi));
                 self.h[hi] = new_hi;
                 self.h[lo] += up;
+                self.changed_at[hi] = visit;
+                self.changed_at[lo] = visit;
             }
         }
         // "Stretched" is judged on the PN base surface: the cloth itself is longer than
@@ -921,4 +952,51 @@ fn check_finite(what: &'static str, values: impl Iterator<Item = f32>) -> Result
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nuno_mesh::shapes;
+
+    /// M12's later passes skip only edges that would come out the same: on a strip
+    /// squeezed into a tight trough, where the passes correct many edges, the heights
+    /// match the full passes' to the bit, frame after frame, with fewer edges looked at.
+    #[test]
+    fn later_length_passes_skip_only_edges_that_cannot_change() {
+        let rest = shapes::grid(8, 2, 0.4, 0.1, 0.0);
+        let tess = Tessellation::new(&rest, Default::default()).unwrap();
+        let (mut normals, mut surface) = (Vec::new(), PnSurface::default());
+        tess.coarse_normals(&rest.positions, &mut normals);
+        tess.evaluate(&rest.positions, &normals, &mut surface).unwrap();
+        let mut skipping = Wrinkles::new(&tess, &surface).unwrap();
+        let mut full = skipping.clone();
+        full.full_length_passes = true;
+        let r = 0.02f32;
+        let x: Vec<Vec3> = rest
+            .positions
+            .iter()
+            .map(|p| Vec3::new(0.8 * p.x, r * (1.0 - (p.z / r).cos()), r * (p.z / r).sin()))
+            .collect();
+        tess.coarse_normals(&x, &mut normals);
+        tess.evaluate(&x, &normals, &mut surface).unwrap();
+        let stress = vec![[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]; tess.n_coarse()];
+        let params = WrinkleParams { length_passes: 4, ..Default::default() };
+        let n_edges = tess.detail_edges().len();
+        let (mut checked, mut corrected_frames) = (0, 0);
+        for frame in 0..120 {
+            let a = skipping.step(&tess, &surface, &stress, &[], 1.0 / 60.0, &params).unwrap();
+            let b = full.step(&tess, &surface, &stress, &[], 1.0 / 60.0, &params).unwrap();
+            assert_eq!(b.length_checks, 4 * n_edges);
+            let same = skipping.heights().iter().zip(full.heights()).all(|(p, q)| p.to_bits() == q.to_bits());
+            assert!(same, "frame {frame}: heights differ");
+            checked += a.length_checks;
+            corrected_frames += usize::from(a.length_checks > n_edges);
+        }
+        let all = 120 * 4 * n_edges;
+        println!("{checked} of {all} edge checks; frames with a later pass at work: {corrected_frames}");
+        assert!(corrected_frames > 10, "the scene must keep the later passes busy");
+        // Measured: 71% of the full passes' checks.
+        assert!(10 * checked < 8 * all, "later passes skip what cannot change");
+    }
 }
