@@ -35,12 +35,13 @@
 //! 4. **Penetration (M8)**: the floors from `nuno-refine` (`h ≥ floor`).
 //! 5. **Constraints (M12)** in the paper's order: `h ≥ 0`; no detail edge longer than
 //!    the longer of its rest and base lengths plus [`WrinkleParams::stretch_allowance`]
-//!    (the gap closes from both ends); `h = 0` inside coarse faces whose edges are all stretched — judged
-//!    on the PN base surface, not the wrinkled one, which would flicker — and on a
-//!    stretched edge between two such faces. None lowers a vertex below its
-//!    penetration floor. A vertex whose PN normal vanished (every coarse face around
-//!    it collapsed) is held at its floor: no height moves it, so nothing else would
-//!    bound its height.
+//!    (the gap closes from both ends, a pushed lower end that still misses length
+//!    taking more of it: [`WrinkleParams::pushed_lift_share`]); `h = 0` inside coarse
+//!    faces whose edges are all stretched — judged on the PN base surface, not the
+//!    wrinkled one, which would flicker — and on a stretched edge between two such
+//!    faces. None lowers a vertex below its penetration floor. A vertex whose PN
+//!    normal vanished (every coarse face around it collapsed) is held at its floor: no
+//!    height moves it, so nothing else would bound its height.
 //! 6. **The fold guard (ours, after M12).** Heights move vertices along the PN
 //!    normals, and where those converge (inside a bend, at a crease of the coarse
 //!    cloth) they fold the surface over itself. A detail triangle left with less than

@@ -55,6 +55,27 @@ pub struct WrinkleParams {
     /// blouse's compressed-edge samples within 5% of rest went 79.2 → 84.2%, 75.3 →
     /// 82.2% and 67.9 → 71.9%.
     pub allowance_over_base: bool,
+    /// M12 closes an overlong detail edge from both ends (the paper says not how):
+    /// where its lower end is pushed (`vf > 0`) and still misses length
+    /// (`ΔL_required > 0`), that end rises by up to this share of the gap (at most by
+    /// the length it misses) and the higher end comes down by the rest; elsewhere each
+    /// takes half. Default 0.65; 0.5 splits every gap evenly (the rule before).
+    ///
+    /// Lowering a crest gives back length the wrinkle was rising for. On the walking
+    /// pants, of the compressed-edge samples that ended more than 5% short, those
+    /// squeezed by 15–25% had 2.7% of their length missing after the height step and
+    /// 8.0% after M12 with the even split (the fold guard then took 0.2%); beyond 25%
+    /// squeezed, 2.6 → 11.7%. Measured on the six real-data runs
+    /// (`crates/nuno/tests/surface_real.rs`; compressed-edge samples within 5% of rest,
+    /// walk skirt / pants / blouse, then the dance's; flicker in the dance):
+    /// 0.5: 86.7 / 87.2 / 77.4%, 68.0 / 64.9 / 61.4%, 0.87 / 0.67 / 0.71°;
+    /// 0.55: 86.9 / 88.1 / 78.4%, 68.1 / 65.4 / 62.5%, 0.88 / 0.69 / 0.74°;
+    /// 0.65: 87.2 / 89.3 / 80.2%, 68.0 / 66.0 / 63.9%, 0.91 / 0.73 / 0.81°;
+    /// 0.75: 87.4 / 89.5 / 81.2%, 67.2 / 65.7 / 63.6%, 0.94 / 0.79 / 0.95°.
+    /// No deepest detail vertex moved by more than 0.9 mm, nor the folds per frame by
+    /// more than 0.4. 0.65 takes most of the length 0.75 gains for about half the
+    /// flicker it adds; the dance's tallest wrinkle grew 33.8 → 41.8 mm (pants).
+    pub pushed_lift_share: f32,
     /// Passes of the edge-length constraint per frame. Default 2: a tent of heights
     /// settles in a few frames. The first pass looks at every detail edge, a later one
     /// only at those next to a height the pass before changed: on `table1`'s
@@ -134,6 +155,7 @@ impl Default for WrinkleParams {
             pin_coarse: true,
             stretch_allowance: 0.05,
             allowance_over_base: true,
+            pushed_lift_share: 0.65,
             length_passes: 2,
             h_normal_m: 0.004,
             deficit_from_compressed: true,
@@ -161,6 +183,9 @@ impl WrinkleParams {
             && !(r.is_finite() && (0.0..1.0).contains(&r))
         {
             return bad("min_area_ratio", r, "0 <= ratio < 1");
+        }
+        if !(0.5..=1.0).contains(&self.pushed_lift_share) {
+            return bad("pushed_lift_share", self.pushed_lift_share, "0.5 <= share <= 1");
         }
         if self.length_passes > 64 {
             return bad("length_passes", self.length_passes as f32, "at most 64 passes");
@@ -653,7 +678,12 @@ impl Wrinkles {
                     (true, true) => (0.0, 0.0),
                     (true, false) => (0.0, excess),
                     (false, true) => (excess, 0.0),
-                    (false, false) => (0.5 * excess, 0.5 * excess),
+                    (false, false) => {
+                        // A pushed lower end that still misses length rises by more.
+                        let wants = if self.vf[lo] > 0.0 { self.dl_required[lo].max(0.0) } else { 0.0 };
+                        let up = (0.5 * excess).max((params.pushed_lift_share * excess).min(wants));
+                        (excess - up, up)
+                    }
                 };
                 let new_hi = (self.h[hi] - down).max(floor_of(hi));
                 let up = up + (down - (self.h[hi] - new_hi));

@@ -123,7 +123,10 @@ fn detail_surfaces_on_real_motion() {
     // 180 per frame, over every bound. FIXME(acceptance): the issue asks for 2 mm
     // everywhere and all samples.
     let cases: &[(&str, &str, f64, f32, f64, f64, f64)] = &[
-        // Length within 5%: 86.7% today; 75.6% before the deficits along edges and M12's
+        // Length within 5%: 87.2% today, 86.7% before M12 lifted a pushed lower end by
+        // more than half the gap (`WrinkleParams::pushed_lift_share`; the pants 87.2 →
+        // 89.3%, the blouse 77.4 → 80.2%, the dance 68.0 / 64.9 / 61.4 → 68.0 / 66.0 /
+        // 63.9%); 75.6% before the deficits along edges and M12's
         // allowance over the base (`WrinkleParams::deficit_along_edges`,
         // `allowance_over_base`), and the six bounds were raised with them (0.60 / 0.57 /
         // 0.50 / 0.40 / 0.39 / 0.39 before, for 75.6 / 71.3 / 64.0 / 54.2 / 48.5 /

@@ -272,6 +272,11 @@ fn absurd_surface_parameters_are_refused() {
             SurfaceParams { penetration: nuno::refine::PenetrationParams { margin_m: -1.0, ..d.penetration }, ..d },
         ),
         ("k_outplane", SurfaceParams { wrinkle: WrinkleParams { k_outplane: 0.0, ..d.wrinkle }, ..d }),
+        ("pushed_lift_share", SurfaceParams { wrinkle: WrinkleParams { pushed_lift_share: 0.3, ..d.wrinkle }, ..d }),
+        (
+            "pushed_lift_share",
+            SurfaceParams { wrinkle: WrinkleParams { pushed_lift_share: f32::NAN, ..d.wrinkle }, ..d },
+        ),
         ("min_area_ratio", SurfaceParams { wrinkle: WrinkleParams { min_area_ratio: Some(1.5), ..d.wrinkle }, ..d }),
         (
             "min_area_ratio",
@@ -339,7 +344,7 @@ fn a_strip_squeezed_one_way_and_pulled_the_other_still_wrinkles() {
     let tol = num(&st, "arc_length_tolerance") as f32;
     assert!((squeezed - rest).abs() < tol * rest, "squeezed-edge mean: arc {squeezed} vs rest {rest}");
     assert!(squeezed - paper > 0.01 * rest, "the plain mean restores less: {paper} vs {squeezed}");
-    // Measured: 0.3667 (plain mean), 0.3881 (squeezed edges' mean per vertex), 0.3921
+    // Measured: 0.3667 (plain mean), 0.3881 (squeezed edges' mean per vertex), 0.3923
     // (along edges, M12 capped at the pulled base), 0.4000 m (the defaults).
     assert!(
         squeezed - vertex_means > 0.01 * rest,
@@ -357,14 +362,18 @@ fn pushed_vertices_rise_where_equation_10_disagrees() {
     // differences disagrees with the length missing; on the compressed strip that
     // freezes part of the middle, which stays shorter. A pushed vertex rising by eq.
     // 12's step there (`WrinkleParams::pushed_rise_despite_sign`, the default) brings
-    // the strip nearer its rest length, and M12 still bounds every detail edge.
+    // the strip nearer its rest length, and M12 still bounds every detail edge. Both
+    // with M12 splitting every gap evenly: where it lifts a pushed lower end by more
+    // (`WrinkleParams::pushed_lift_share`, default 0.65), the strip reaches 0.3986 m
+    // even with eq. 11's sign rule (0.4000 m with both rules).
     let (mesh, st) = strip();
     let rest = num(&st, "length_m") as f32;
     let x = scaled(&mesh, num(&st, "compressed_scale") as f32);
     let frames = num(&st, "frames") as usize;
     let run = |wrinkle: WrinkleParams| check(&mesh, &Material::default(), &x, frames, wrinkle);
-    let paper = run(WrinkleParams { pushed_rise_despite_sign: false, ..Default::default() });
-    let ours = run(WrinkleParams::default());
+    let even = WrinkleParams { pushed_lift_share: 0.5, ..Default::default() };
+    let paper = run(WrinkleParams { pushed_rise_despite_sign: false, ..even });
+    let ours = run(even);
     let (arc_paper, arc_ours) =
         (centre_arc(&mesh, &paper, paper.positions()), centre_arc(&mesh, &ours, ours.positions()));
     println!(
