@@ -5,10 +5,15 @@
 //! Benchmarks a whole scene frame with the surface stage and without it (same run: the
 //! difference is the surface stage under real motion), and prints the per-stage split
 //! like the paper's Table 1 from the same code path (`FrameStats` over 300 frames).
+//!
+//! `surface/wrinkle_step_replayed` times the wrinkle step alone (M9–M12 and the fold
+//! guard, `nuno_wrinkle::Wrinkles::step`), replayed on 40 recorded frames of the same
+//! scene: each iteration starts from a frame's recorded heights, so the figure moves
+//! with the step's code only, not with the motion or the collision before it.
 
 use std::hint::black_box;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use nuno::{CageChoice, FrameStats, GarmentSpec, MotionSource, Scene, SceneParams, Stage};
 
 fn scene(surface: bool) -> Scene {
@@ -66,5 +71,47 @@ fn surface_stage(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, surface_stage);
+/// One recorded frame of the wrinkle step: heights before it, the PN surface, the
+/// coarse compression stress and the penetration floors it was given.
+struct StepInput {
+    before: nuno::wrinkle::Wrinkles,
+    pn: nuno::refine::PnSurface,
+    stress: Vec<[f32; 6]>,
+    floor: Vec<f32>,
+}
+
+fn wrinkle_step(c: &mut Criterion) {
+    let mut scene = scene(true);
+    let mut frames = Vec::new();
+    for _ in 0..40 {
+        let Some(ds) = scene.garments()[0].detail_surface() else { panic!("surface on") };
+        let before = ds.wrinkles().clone();
+        let Ok(_) = scene.step(1.0 / 60.0) else { panic!("step") };
+        let g = &scene.garments()[0];
+        let Some(ds) = g.detail_surface() else { panic!("surface on") };
+        let mut stress = Vec::new();
+        g.cloth.model().compression_tensors(g.positions(), ds.params().stretch_weight, &mut stress);
+        frames.push(StepInput { before, pn: ds.pn().clone(), stress, floor: ds.floors().to_vec() });
+    }
+    let Some(ds) = scene.garments()[0].detail_surface() else { panic!("surface on") };
+    let (tess, params) = (ds.tessellation(), ds.params().wrinkle);
+    let mut next = 0;
+    c.bench_function("surface/wrinkle_step_replayed", |b| {
+        b.iter_batched(
+            || {
+                next = (next + 1) % frames.len();
+                (frames[next].before.clone(), next)
+            },
+            |(mut w, k)| {
+                let f = &frames[k];
+                black_box(w.step(tess, &f.pn, &f.stress, &f.floor, 1.0 / 60.0, &params).ok());
+                // Returned, so that freeing it is not timed.
+                w
+            },
+            BatchSize::PerIteration,
+        )
+    });
+}
+
+criterion_group!(benches, surface_stage, wrinkle_step);
 criterion_main!(benches);
