@@ -16,7 +16,8 @@ pub struct WrinkleParams {
     /// is the frame's length here (`Wrinkles::step`'s `dt_s`), not a coarse substep.
     /// The paper's forces are in its own spring units, so 1.0 is its value in name
     /// more than in effect. Measured at 2.0 (2026-12-18, `crates/nuno/tests/
-    /// surface_real.rs`): compressed-edge samples within 5% of rest 86.7 / 87.2 / 77.4
+    /// surface_real.rs`, with M12's even split, [`WrinkleParams::pushed_lift_share`]
+    /// 0.5): compressed-edge samples within 5% of rest 86.7 / 87.2 / 77.4
     /// → 91.6 / 89.7 / 80.0% in the walk (skirt, pants, blouse), +1.4–1.7 points in the
     /// dance, flicker +2–8%; the default stays the paper's.
     pub k_outplane: f32,
