@@ -126,7 +126,9 @@ fn detail_surfaces_on_real_motion() {
         // Length within 5%: 87.2% today, 86.7% before M12 lifted a pushed lower end by
         // more than half the gap (`WrinkleParams::pushed_lift_share`; the pants 87.2 →
         // 89.3%, the blouse 77.4 → 80.2%, the dance 68.0 / 64.9 / 61.4 → 68.0 / 66.0 /
-        // 63.9%); 75.6% before the deficits along edges and M12's
+        // 63.9%; the pants', the blouse's and the dance's bounds were raised with it,
+        // from 0.75 / 0.67 / 0.55 / 0.52 / 0.50, keeping about 14% slack); 75.6% before
+        // the deficits along edges and M12's
         // allowance over the base (`WrinkleParams::deficit_along_edges`,
         // `allowance_over_base`), and the six bounds were raised with them (0.60 / 0.57 /
         // 0.50 / 0.40 / 0.39 / 0.39 before, for 75.6 / 71.3 / 64.0 / 54.2 / 48.5 /
@@ -142,7 +144,7 @@ fn detail_surfaces_on_real_motion() {
         // (docs/surface.md). With pushed vertices rising where eq. 10 disagrees, a
         // wrinkle 9 mm high on a leg rose across a 1 cm gap 2.8 mm into the body part facing it until
         // the final check asked the second opinion for tall wrinkles found outside.
-        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.75, 2.0),
+        ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.77, 2.0),
         // The share of deep vertices (0.021% today, deepest 17.5 mm; 0.029% before the
         // probes looked at the particle's hint, on the same coarse run; 0.026% and 15.9 mm,
         // one point at an armpit, before the coarse cache's fold partners; 0.028% and
@@ -154,7 +156,7 @@ fn detail_surfaces_on_real_motion() {
         // hung by its fold; 0.054% before the front was braced shut and the torso passed
         // the forearms, docs/pipeline.md: the armpits and cuffs squeezed harder) was
         // 0.127% without the probes' third start on the particle's other body part.
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 20.0, 0.034, 0.67, 40.0),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 20.0, 0.034, 0.69, 40.0),
         // The dance tears the long skirt (`FrameStats::overstretched`); its coarse
         // particles reach 47–74 mm deep over seven runs a fraction of a millisecond
         // apart (docs/pipeline.md), and this one run's detail surface follows them.
@@ -162,13 +164,13 @@ fn detail_surfaces_on_real_motion() {
         // 0.074–0.129% (0.064–0.072%), folds 49–63 per frame (32–36), length 45.5–52.0%
         // (52.8–53.5%), deepest 51–98 mm (94–156 mm). Pushed vertices rising where
         // eq. 10 disagrees: folds 63 → 71 per frame in this run, length 45.5 → 49.9%.
-        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 2.0, 225.0, 0.16, 0.55, 95.0),
+        ("mocap/cmu-mb/05_06.bvh", "helper-skirt_on_female.obj", 2.0, 225.0, 0.16, 0.58, 95.0),
         // The coarse pants tear in this dance (strain 100–200% from frame 125 on), and
         // torn particles land anywhere.
-        ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0, 71.0, 0.20, 0.52, 110.0),
+        ("mocap/cmu-mb/05_06.bvh", "pants_on_female.obj", 2.0, 71.0, 0.20, 0.56, 110.0),
         // Folds per frame over four runs 54–86 since the strain limiter's 24 passes
         // (47–62 before).
-        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 77.0, 0.19, 0.50, 90.0),
+        ("mocap/cmu-mb/05_06.bvh", "blouse_longsleeve_on_female.obj", 2.0, 77.0, 0.19, 0.55, 90.0),
     ];
     for &(clip, garment, seconds, depth_bound, share_bound, length_bound, fold_bound) in cases {
         let o = run(clip, garment, seconds);
