@@ -176,8 +176,8 @@ pub struct PenetrationParams {
     /// hips are near two limbs, and 3,280 final heights are probed (518 skipped,
     /// against 1,417 without that rule); detail collision 23.6 → 23.6 ms against the
     /// travel alone (the frame 42.7 → 41.2 ms). On `table1`'s swaying skirt 876 → 438
-    /// final heights, detail collision 3.52 → 3.17 ms. Before the part-by-part bound: 999 → 876
-    /// final heights there, 4.20 → 3.88 ms, and none skipped in the walk.
+    /// final heights, detail collision 3.52 → 3.17 ms. Before the part-by-part bound:
+    /// 999 → 876 final heights there, 4.20 → 3.88 ms, and none skipped in the walk.
     pub final_bounds: bool,
 }
 

@@ -310,14 +310,7 @@ fn penetration_is_found_hierarchically_and_cleared() {
     // middle of one coarse cell.
     let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
     let (tess, s) = check(&grid, TessellationParams::default());
-    let mut ball = Ball {
-        center: Vec3::new(0.05, -0.095, 0.05),
-        radius: 0.1,
-        probes: 0,
-        travel: f32::INFINITY,
-        carried: None,
-        part: 0,
-    };
+    let mut ball = Ball::new(Vec3::new(0.05, -0.095, 0.05), 0.1, f32::INFINITY);
     let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
     let params = PenetrationParams::default();
     let mut pen = Penetration::new(&tess);
@@ -348,8 +341,7 @@ fn penetration_is_found_hierarchically_and_cleared() {
 fn cloth_over_ball() -> (Tessellation, PnSurface, Ball, Vec<f32>, PenetrationParams) {
     let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
     let (tess, s) = check(&grid, TessellationParams::default());
-    let ball =
-        Ball { center: Vec3::new(0.0, -0.6, 0.0), radius: 0.603, probes: 0, travel: 0.0, carried: None, part: 0 };
+    let ball = Ball::new(Vec3::new(0.0, -0.6, 0.0), 0.603, 0.0);
     let dist: Vec<f32> = grid.positions.iter().map(|p| (p - ball.center).norm() - ball.radius).collect();
     (tess, s, ball, dist, PenetrationParams { cell_slack: 1.0, ..Default::default() })
 }
@@ -697,14 +689,7 @@ fn a_patch_across_two_body_parts_is_probed_from_each_corner() {
     // the ball.
     let (grid, tess, s, mid, up) = flat_cloth();
     let seeds: Vec<u32> = grid.positions.iter().map(|p| u32::from(p.x >= -1e-6)).collect();
-    let ball = Ball {
-        center: mid + Vec3::new(-0.05, 0.0, 0.05) - 0.095 * up,
-        radius: 0.1,
-        probes: 0,
-        travel: 0.0,
-        carried: None,
-        part: 0,
-    };
+    let ball = Ball::new(mid + Vec3::new(-0.05, 0.0, 0.05) - 0.095 * up, 0.1, 0.0);
     let mut deepest = Vec::new();
     for (knows_parts, across) in [(false, true), (true, false), (true, true)] {
         let params = PenetrationParams { probe_corners_across_parts: across, ..Default::default() };
