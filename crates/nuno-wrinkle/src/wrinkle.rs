@@ -997,11 +997,11 @@ mod tests {
     #[test]
     fn later_length_passes_skip_only_edges_that_cannot_change() {
         let rest = shapes::grid(8, 2, 0.4, 0.1, 0.0);
-        let tess = Tessellation::new(&rest, Default::default()).unwrap();
+        let tess = Tessellation::new(&rest, Default::default()).expect("tessellation");
         let (mut normals, mut surface) = (Vec::new(), PnSurface::default());
         tess.coarse_normals(&rest.positions, &mut normals);
-        tess.evaluate(&rest.positions, &normals, &mut surface).unwrap();
-        let mut skipping = Wrinkles::new(&tess, &surface).unwrap();
+        tess.evaluate(&rest.positions, &normals, &mut surface).expect("rest surface");
+        let mut skipping = Wrinkles::new(&tess, &surface).expect("wrinkles");
         let mut full = skipping.clone();
         full.full_length_passes = true;
         let r = 0.02f32;
@@ -1011,14 +1011,14 @@ mod tests {
             .map(|p| Vec3::new(0.8 * p.x, r * (1.0 - (p.z / r).cos()), r * (p.z / r).sin()))
             .collect();
         tess.coarse_normals(&x, &mut normals);
-        tess.evaluate(&x, &normals, &mut surface).unwrap();
+        tess.evaluate(&x, &normals, &mut surface).expect("surface");
         let stress = vec![[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]; tess.n_coarse()];
         let params = WrinkleParams { length_passes: 4, ..Default::default() };
         let n_edges = tess.detail_edges().len();
         let (mut checked, mut corrected_frames) = (0, 0);
         for frame in 0..120 {
-            let a = skipping.step(&tess, &surface, &stress, &[], 1.0 / 60.0, &params).unwrap();
-            let b = full.step(&tess, &surface, &stress, &[], 1.0 / 60.0, &params).unwrap();
+            let a = skipping.step(&tess, &surface, &stress, &[], 1.0 / 60.0, &params).expect("step");
+            let b = full.step(&tess, &surface, &stress, &[], 1.0 / 60.0, &params).expect("step");
             assert_eq!(b.length_checks, 4 * n_edges);
             let same = skipping.heights().iter().zip(full.heights()).all(|(p, q)| p.to_bits() == q.to_bits());
             assert!(same, "frame {frame}: heights differ");
