@@ -49,6 +49,11 @@ fn main() -> anyhow::Result<()> {
             let mut fmt = cargo();
             fmt.args(["fmt", "--all", "--check"]);
             run(fmt)?;
+            // The workspace's lints (`[workspace.lints]`: no `unwrap` outside tests'
+            // `expect`, …) on every target, warnings as errors.
+            let mut clippy = cargo();
+            clippy.args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]);
+            run(clippy)?;
             let mut test = cargo();
             test.args(["test", "--workspace", "--no-fail-fast"]);
             run(test)?;
