@@ -228,20 +228,26 @@ pub struct ObjWriteOptions<'a> {
 }
 
 /// Writes a mesh as OBJ (quads stay quads; UVs and groups are kept).
+///
+/// Numbers are written as the shortest text that reads back to the same `f32` (as
+/// `{}` would, faster: the detail surfaces of a try-on are written every frame), so a
+/// mesh read back is the mesh written, in the unit written.
 pub fn write_obj(out: &mut impl Write, mesh: &PolyMesh, opts: ObjWriteOptions<'_>) -> std::io::Result<()> {
     let s = 1.0 / opts.unit.metres_per_unit();
-    let mut w = std::io::BufWriter::new(out);
-    writeln!(w, "# written by nuno-mesh")?;
+    // About 30 bytes a vertex line, 30 a face line: the text is built, then written once.
+    let mut w =
+        ObjText { text: Vec::with_capacity(40 * (mesh.positions.len() + mesh.faces.len())), ..Default::default() };
+    w.text.extend_from_slice(b"# written by nuno-mesh\n");
     for p in &mesh.positions {
-        writeln!(w, "v {} {} {}", p.x * s, p.y * s, p.z * s)?;
+        w.line(b"v", &[p.x * s, p.y * s, p.z * s]);
     }
     for t in &mesh.uvs {
-        writeln!(w, "vt {} {}", t.x, t.y)?;
+        w.line(b"vt", &[t.x, t.y]);
     }
     let normals = opts.normals.filter(|n| n.len() == mesh.positions.len());
     if let Some(ns) = normals {
         for n in ns {
-            writeln!(w, "vn {} {} {}", n.x, n.y, n.z)?;
+            w.line(b"vn", &[n.x, n.y, n.z]);
         }
     }
     let with_uv = mesh.face_uvs.len() == mesh.faces.len() && !mesh.face_uvs.is_empty();
@@ -251,21 +257,56 @@ pub fn write_obj(out: &mut impl Write, mesh: &PolyMesh, opts: ObjWriteOptions<'_
             && g != group
         {
             group = g;
-            writeln!(w, "g {}", mesh.group_names.get(g as usize).map_or("default", String::as_str))?;
+            w.text.extend_from_slice(b"g ");
+            w.text.extend_from_slice(mesh.group_names.get(g as usize).map_or("default", String::as_str).as_bytes());
+            w.text.push(b'\n');
         }
-        write!(w, "f")?;
+        w.text.push(b'f');
         for (k, &v) in f.vertices().iter().enumerate() {
             let v = v + 1;
-            match (with_uv, normals.is_some()) {
-                (true, true) => write!(w, " {v}/{}/{v}", mesh.face_uvs[fi].vertices()[k] + 1)?,
-                (true, false) => write!(w, " {v}/{}", mesh.face_uvs[fi].vertices()[k] + 1)?,
-                (false, true) => write!(w, " {v}//{v}")?,
-                (false, false) => write!(w, " {v}")?,
+            w.text.push(b' ');
+            w.index(v);
+            if with_uv || normals.is_some() {
+                w.text.push(b'/');
+                if with_uv {
+                    w.index(mesh.face_uvs[fi].vertices()[k] + 1);
+                }
+                if normals.is_some() {
+                    w.text.push(b'/');
+                    w.index(v);
+                }
             }
         }
-        writeln!(w)?;
+        w.text.push(b'\n');
     }
-    w.flush()
+    out.write_all(&w.text)?;
+    out.flush()
+}
+
+/// OBJ text being built, with the number formatters' scratch.
+#[derive(Default)]
+struct ObjText {
+    text: Vec<u8>,
+    float: ryu::Buffer,
+    int: itoa::Buffer,
+}
+
+impl ObjText {
+    /// `tag x y z` and a newline.
+    fn line(&mut self, tag: &[u8], xs: &[f32]) {
+        self.text.extend_from_slice(tag);
+        for &x in xs {
+            self.text.push(b' ');
+            // ryu writes non-finite values as "NaN" / "inf"; an integral value as
+            // "1.0" where `{}` writes "1": both read back.
+            self.text.extend_from_slice(self.float.format(x).as_bytes());
+        }
+        self.text.push(b'\n');
+    }
+
+    fn index(&mut self, i: u32) {
+        self.text.extend_from_slice(self.int.format(i).as_bytes());
+    }
 }
 
 /// Writes a mesh as OBJ to a file, creating parent folders.

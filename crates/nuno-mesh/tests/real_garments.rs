@@ -2,7 +2,7 @@
 //! topology its SOURCE notes state.
 
 use nuno_mesh::obj::{ObjReadOptions, read_obj};
-use nuno_mesh::{LengthUnit, PolyMesh, Topology};
+use nuno_mesh::{LengthUnit, PolyMesh, Topology, Vec3};
 use nuno_testkit::shared_data;
 
 fn load_dm(rel: &str) -> PolyMesh {
@@ -117,6 +117,29 @@ fn garment_round_trips_through_obj() {
     for (a, b) in back.positions.iter().zip(&mesh.positions) {
         approx::assert_relative_eq!(a, b, epsilon = 1e-6);
     }
+}
+
+/// In metres nothing is scaled: what is read back is, to the bit, what was written
+/// (positions, UVs, faces), including values `{}` and ryu spell differently. Normals
+/// are normalized again as they are read.
+#[test]
+fn garment_round_trips_exactly_in_metres() {
+    let mut mesh = load_dm("garments/makehuman-on-female/pants_on_female.obj");
+    mesh.positions[0] = Vec3::new(1.0, -0.0, 1e-7);
+    mesh.positions[1] = Vec3::new(1234.5679, f32::MIN_POSITIVE, -0.1);
+    let normals: Vec<Vec3> = mesh.positions.iter().map(|p| p.normalize()).collect();
+    let mut buf = Vec::new();
+    let opts = nuno_mesh::obj::ObjWriteOptions { unit: LengthUnit::Metre, normals: Some(&normals) };
+    nuno_mesh::obj::write_obj(&mut buf, &mesh, opts).expect("write to memory");
+    let text = String::from_utf8(buf).expect("utf8");
+    let (back, report) =
+        nuno_mesh::obj::parse_obj(&text, "mem".as_ref(), ObjReadOptions { unit: LengthUnit::Metre }).expect("reparse");
+    assert_eq!(back.positions, mesh.positions);
+    assert_eq!(back.uvs, mesh.uvs);
+    assert_eq!(back.faces, mesh.faces);
+    assert_eq!(back.face_uvs, mesh.face_uvs);
+    assert_eq!(report.vertex_normals.len(), normals.len());
+    assert!(report.vertex_normals.iter().zip(&normals).all(|(a, b)| (a - b).norm() < 1e-6));
 }
 
 #[test]
