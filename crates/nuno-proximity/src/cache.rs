@@ -297,6 +297,12 @@ impl NearestCache {
         &self.parts
     }
 
+    /// Each body vertex's position at rest ([`NearestCache::set_rest_positions`]);
+    /// empty where none were given.
+    pub fn rest_positions(&self) -> &[Vec3] {
+        &self.rest
+    }
+
     /// The parameters.
     pub fn params(&self) -> &CacheParams {
         &self.params

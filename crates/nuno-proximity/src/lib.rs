@@ -20,6 +20,12 @@
 //! 2005), exact when that closest point is the true one. The tests measure both against
 //! the oracle on real poses.
 //!
+//! Neither is right where skinning presses two body parts into each other (the arm
+//! and the torso at the armpit): a point inside one part can have the other part's
+//! hidden skin nearest, facing it, and read outside (the exact oracle too).
+//! [`HiddenSkin`] finds such skin per frame and [`union_answer`] measures a point on it
+//! against the part that covers it, the body taken as the union of its parts.
+//!
 //! # Following the body (M6)
 //! [`Anchor`] records a point relative to a body triangle (barycentric coordinates of
 //! its closest point plus the offset in the triangle's frame) and re-places it on the
@@ -85,6 +91,7 @@
 mod anchor;
 mod cache;
 mod grid;
+mod hidden;
 mod motion;
 mod oracle;
 mod surface;
@@ -95,6 +102,7 @@ pub use cache::{
     locate, locate_tracked, or_nearer_around, triangle_normals, walk_from,
 };
 pub use grid::{OTHER_PART_APART_M, VertexGrid};
+pub use hidden::{HIDDEN_DEPTH_M, HIDDEN_FOLD_RATIO, HIDDEN_REACH_M, HiddenSkin, PartLabels, union_answer};
 pub use motion::{BodyMotion, PART_REACH_M};
 pub use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 pub use oracle::{Oracle, OracleAnswer};

@@ -1369,6 +1369,7 @@ fn step_garment(g: &mut Garment, frame: &FrameInputs<'_>) -> Result<FrameStats, 
             body_motion: Some(&stage.motion),
             grid: Some(&stage.grid),
             body_parts: g.cache.body_parts(),
+            body_rest: g.cache.rest_positions(),
         };
         g.surface_report = stage.surface.update(g.cloth.model(), &g.cloth.state().x, Some(body), dt_s, &mut stats)?;
     }

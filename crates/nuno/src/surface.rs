@@ -6,8 +6,8 @@
 use nuno_coarse::ClothModel;
 use nuno_mesh::{Face, PolyMesh, Vec3};
 use nuno_proximity::{
-    BodyMotion, BodySurface, BodyView, InsideTest, TRACKED_WALK_STEPS, VertexGrid, locate, locate_tracked,
-    or_nearer_around, triangle_normals, walk_from,
+    BodyMotion, BodySurface, BodyView, Contact, HiddenSkin, InsideTest, PartLabels, TRACKED_WALK_STEPS, VertexGrid,
+    locate, locate_tracked, or_nearer_around, triangle_normals, union_answer, walk_from,
 };
 use nuno_refine::{
     BodyProbe, ClearanceStats, Penetration, PenetrationParams, PenetrationStats, PnSurface, ProbeAnswer, ProbeHint,
@@ -36,6 +36,17 @@ pub struct SurfaceParams {
     /// from 19–42% (1.0) to 32–62% (0.01), for 15–60% more flicker (measured before
     /// the wrinkle stage's settle rule; docs/surface.md).
     pub stretch_weight: f32,
+    /// Measure a point whose nearest skin lies inside another body part against that
+    /// part too, and keep the answer further in (the body as the union of its parts,
+    /// [`nuno_proximity::HiddenSkin`]; needs [`BodyContext::body_parts`],
+    /// [`BodyContext::body_rest`] and [`BodyContext::grid`]). Default true: where skinning pushes the arm and the
+    /// torso into each other, the walks (and the exact oracle's closest-point test)
+    /// read points inside the arm as outside the torso's hidden skin. Measured on
+    /// `crates/nuno/tests/surface_real.rs` (docs/surface.md): the walking blouse's
+    /// deepest detail vertex 15.7 → 10.4 mm, its checked vertices deeper than 2 mm
+    /// 0.013 → 0.002%, for more folded triangles and a little less length; `false`
+    /// saves the probes' look at the skin.
+    pub hidden_skin: bool,
 }
 
 impl Default for SurfaceParams {
@@ -45,6 +56,7 @@ impl Default for SurfaceParams {
             penetration: PenetrationParams::default(),
             wrinkle: WrinkleParams::default(),
             stretch_weight: 0.01,
+            hidden_skin: true,
         }
     }
 }
@@ -58,6 +70,9 @@ pub struct SurfaceReport {
     pub wrinkle: WrinkleStats,
     /// Final heights checked against the body (M8 after the wrinkles).
     pub clearance: ClearanceStats,
+    /// Body vertices the probes asked about being inside another body part this frame,
+    /// and of those, the ones that were (`nuno_proximity::HiddenSkin`).
+    pub hidden_skin: (u32, u32),
 }
 
 /// The body as the surface stage sees it this frame.
@@ -105,6 +120,10 @@ pub struct BodyContext<'a> {
     /// probed from one seed per point, see
     /// [`nuno_refine::PenetrationParams::probe_corners_across_parts`]).
     pub body_parts: &'a [u16],
+    /// Per body vertex, its position at rest; empty where unknown. With
+    /// [`BodyContext::body_parts`] it tells skin the pose pressed into another part
+    /// from a seam between two parts ([`SurfaceParams::hidden_skin`]).
+    pub body_rest: &'a [Vec3],
 }
 
 /// How far from a point the second opinion looks for its nearest body vertex, and for
@@ -142,6 +161,8 @@ struct ProbeTables {
     other_of_seed: Vec<u32>,
     /// Per body vertex, the hint triangle of the particle it seeds.
     hint_of_seed: Vec<u32>,
+    /// Which body vertices lie inside another body part, found as the probes ask.
+    hidden: HiddenSkin,
 }
 
 impl ProbeTables {
@@ -149,10 +170,18 @@ impl ProbeTables {
         triangle_normals(body.surface, &body.view, &mut self.normals);
         by_seed(body, body.other_parts, &mut self.other_of_seed);
         by_seed(body, body.hints, &mut self.hint_of_seed);
+        self.hidden.begin(body.surface.n_vertices());
     }
 
-    fn probe<'a>(&'a self, body: BodyContext<'a>) -> WalkProbe<'a> {
-        WalkProbe { body, normals: &self.normals, other_of_seed: &self.other_of_seed, hint_of_seed: &self.hint_of_seed }
+    fn probe<'a>(&'a mut self, body: BodyContext<'a>, hidden_skin: bool) -> WalkProbe<'a> {
+        WalkProbe {
+            body,
+            hidden_skin,
+            normals: &self.normals,
+            other_of_seed: &self.other_of_seed,
+            hint_of_seed: &self.hint_of_seed,
+            hidden: &mut self.hidden,
+        }
     }
 }
 
@@ -167,6 +196,22 @@ struct WalkProbe<'a> {
     /// Per body vertex that seeds a patch, that particle's hint triangle (`u32::MAX`:
     /// none).
     hint_of_seed: &'a [u32],
+    /// Skin inside another body part, this frame.
+    hidden: &'a mut HiddenSkin,
+    /// Whether to look at it ([`SurfaceParams::hidden_skin`]).
+    hidden_skin: bool,
+}
+
+impl WalkProbe<'_> {
+    /// `c`, or the point against the body part that covers `c`'s skin where that skin
+    /// lies inside another part and the part holds the point further in
+    /// ([`nuno_proximity::union_answer`]; needs [`BodyContext::body_parts`] and
+    /// [`BodyContext::grid`]).
+    fn in_union(&mut self, p: Vec3, c: Contact) -> Contact {
+        let Some(grid) = self.body.grid.filter(|_| self.hidden_skin) else { return c };
+        let labels = PartLabels { parts: self.body.body_parts, rest: self.body.body_rest, grid };
+        union_answer(self.body.surface, &self.body.view, labels, self.hidden, p, c, self.body.inside_test)
+    }
 }
 
 impl BodyProbe for WalkProbe<'_> {
@@ -204,6 +249,10 @@ impl BodyProbe for WalkProbe<'_> {
             let corner = corners.into_iter().fold(corners[0], |a, b| if d(b) < d(a) { b } else { a });
             c = or_nearer_around(surface, view, p, c, corner, test);
         }
+        // Where the answer's skin lies inside another body part, that part too: the
+        // walking blouse's checked detail vertices deeper than 2 mm went 0.013 →
+        // 0.002% (docs/surface.md).
+        let c = self.in_union(p, c);
         *hint = ProbeHint { vertex: c.vertex, triangle: c.triangle };
         ProbeAnswer { signed_distance: c.signed_distance, normal: c.normal }
     }
@@ -243,6 +292,10 @@ impl BodyProbe for WalkProbe<'_> {
             let (end, _) = walk_from(surface, view, p, w, SECOND_OPINION_WALK_STEPS);
             c = or_nearer_around(surface, view, p, c, end, self.body.inside_test);
         }
+        // Not [`WalkProbe::in_union`]: the second opinion is there to overrule a walk
+        // that found a point inside on a second sheet of skin, and the union would
+        // take that back (the walking blouse: 0.002 → 0.046% of checked detail
+        // vertices deeper than 2 mm).
         Some(ProbeAnswer { signed_distance: c.signed_distance, normal: c.normal })
     }
 }
@@ -312,7 +365,7 @@ impl GarmentSurface {
         if let Some(body) = body {
             report.penetration = timed(stats, Stage::Penetration, || {
                 self.probe_tables.fill(&body);
-                let mut probe = self.probe_tables.probe(body);
+                let mut probe = self.probe_tables.probe(body, self.params.hidden_skin);
                 self.penetration.run(&self.tess, &self.pn, body.coarse_distance, &mut probe, &self.params.penetration)
             })
             .map_err(refine_err)?;
@@ -324,7 +377,7 @@ impl GarmentSurface {
         .map_err(refine_err)?;
         if let Some(body) = body {
             report.clearance = timed(stats, Stage::Penetration, || {
-                let mut probe = self.probe_tables.probe(body);
+                let mut probe = self.probe_tables.probe(body, self.params.hidden_skin);
                 let (tess, pn) = (&self.tess, &self.pn);
                 let c =
                     self.penetration.clear(tess, pn, self.wrinkles.heights(), &mut probe, &self.params.penetration)?;
@@ -332,6 +385,9 @@ impl GarmentSurface {
                 Ok(c)
             })
             .map_err(refine_err)?;
+        }
+        if body.is_some() {
+            report.hidden_skin = self.probe_tables.hidden.counts();
         }
         timed(stats, Stage::Normals, || self.wrinkles.shade(&self.tess, &self.pn, &self.params.wrinkle));
         self.last = report;
@@ -473,6 +529,7 @@ mod tests {
             body_motion: None,
             grid,
             body_parts: &[],
+            body_rest: &[],
         }
     }
 
@@ -498,8 +555,15 @@ mod tests {
         hint_of_seed[seed as usize] = truth.triangle;
         for hinted in [false, true] {
             let hints = if hinted { &hint_of_seed[..] } else { &[] };
-            let mut probe =
-                WalkProbe { body: body_context, normals: &normals, other_of_seed: &[], hint_of_seed: hints };
+            let mut hidden = HiddenSkin::default();
+            let mut probe = WalkProbe {
+                body: body_context,
+                normals: &normals,
+                other_of_seed: &[],
+                hint_of_seed: hints,
+                hidden: &mut hidden,
+                hidden_skin: true,
+            };
             let answer = probe.probe(p, &mut ProbeHint::at(seed), seed);
             assert_eq!(answer.signed_distance < 0.0, hinted, "hinted {hinted}: {answer:?}");
             if hinted {
@@ -541,9 +605,60 @@ mod tests {
         let mut normals = Vec::new();
         triangle_normals(&surface, &view, &mut normals);
         let body = bare_body(&surface, view, Some(&grid));
-        let mut probe = WalkProbe { body, normals: &normals, other_of_seed: &[], hint_of_seed: &[] };
+        let mut hidden = HiddenSkin::default();
+        let mut probe = WalkProbe {
+            body,
+            normals: &normals,
+            other_of_seed: &[],
+            hint_of_seed: &[],
+            hidden: &mut hidden,
+            hidden_skin: true,
+        };
         let answer = probe.second_opinion(p).expect("the grid holds the body");
         assert!((answer.signed_distance + 0.01).abs() < 1e-3, "1 cm inside A: {answer:?}");
         assert!(answer.normal.dot(&out) > 0.99, "A's face normal: {answer:?}");
+    }
+
+    #[test]
+    fn a_point_by_skin_inside_another_part_is_inside() {
+        // Balls A and B (radius 10 cm, 18 cm apart) overlap by 2 cm, labelled as two
+        // body parts: A's skin nearest B lies inside B. The point, 5 mm off that skin
+        // and 2.5 cm inside B, is probed from A's vertex there, as a patch resting on
+        // A's hidden skin would be: outside on A, inside the body.
+        let (a, b) = (uv_sphere(Vec3::zeros(), 0.1, 64, 32), uv_sphere(Vec3::new(0.18, 0.0, 0.0), 0.1, 64, 32));
+        let na = a.positions.len() as u32;
+        let body = PolyMesh::joined(&[a, b]);
+        let surface = BodySurface::new(&body).expect("two closed balls");
+        let view = BodyView::still(&body.positions);
+        let parts: Vec<u16> = (0..body.positions.len() as u32).map(|v| u16::from(v >= na)).collect();
+        // At rest B stood 10 cm further off.
+        let shift = |v: u32| if v >= na { Vec3::new(0.1, 0.0, 0.0) } else { Vec3::zeros() };
+        let rest: Vec<Vec3> = (0..body.positions.len() as u32).map(|v| body.positions[v as usize] + shift(v)).collect();
+        let mut grid = VertexGrid::default();
+        grid.rebuild(surface.vertices(), &view);
+        let mut normals = Vec::new();
+        triangle_normals(&surface, &view, &mut normals);
+        let seed = (0..na).max_by(|&u, &v| body.positions[u as usize].x.total_cmp(&body.positions[v as usize].x));
+        let seed = seed.expect("A's vertices");
+        let p = Vec3::new(0.105, 0.0, 0.0);
+        for hidden_skin in [false, true] {
+            let body = BodyContext { body_parts: &parts, body_rest: &rest, ..bare_body(&surface, view, Some(&grid)) };
+            let mut hidden = HiddenSkin::default();
+            hidden.begin(surface.n_vertices());
+            let mut probe = WalkProbe {
+                body,
+                normals: &normals,
+                other_of_seed: &[],
+                hint_of_seed: &[],
+                hidden: &mut hidden,
+                hidden_skin,
+            };
+            let answer = probe.probe(p, &mut ProbeHint::at(seed), seed);
+            if hidden_skin {
+                assert!((answer.signed_distance + 0.025).abs() < 1e-3, "2.5 cm inside B: {answer:?}");
+            } else {
+                assert!((answer.signed_distance - 0.005).abs() < 1e-3, "5 mm outside A: {answer:?}");
+            }
+        }
     }
 }

@@ -145,7 +145,12 @@ fn detail_surfaces_on_real_motion() {
         // wrinkle 9 mm high on a leg rose across a 1 cm gap 2.8 mm into the body part facing it until
         // the final check asked the second opinion for tall wrinkles found outside.
         ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.77, 2.0),
-        // The share of deep vertices (0.021% today, deepest 17.5 mm; 0.029% before the
+        // The share of deep vertices (0.0017% today, deepest 10.4 mm, 11 checked frames;
+        // 0.013%, 15.7 mm and 48 frames before the probes measured a point whose
+        // nearest skin lies inside another body part against that part too,
+        // `SurfaceParams::hidden_skin`, which raised the folds per frame 25.9 → 39.8 and
+        // took the length within 5% 80.2 → 79.1%; the bounds were 20 mm, 0.034% and 40
+        // folds). Before: 0.021%, deepest 17.5 mm; 0.029% before the
         // probes looked at the particle's hint, on the same coarse run; 0.026% and 15.9 mm,
         // one point at an armpit, before the coarse cache's fold partners; 0.028% and
         // 11.4 mm before the coarse cache counted a facing body part as
@@ -156,7 +161,7 @@ fn detail_surfaces_on_real_motion() {
         // hung by its fold; 0.054% before the front was braced shut and the torso passed
         // the forearms, docs/pipeline.md: the armpits and cuffs squeezed harder) was
         // 0.127% without the probes' third start on the particle's other body part.
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 20.0, 0.034, 0.69, 40.0),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 14.0, 0.0025, 0.69, 50.0),
         // The dance tears the long skirt (`FrameStats::overstretched`); its coarse
         // particles reach 47–74 mm deep over seven runs a fraction of a millisecond
         // apart (docs/pipeline.md), and this one run's detail surface follows them.
