@@ -533,6 +533,18 @@ mod tests {
         }
     }
 
+    /// A probe of `body` with no other-part table, `hints` per seed, looking at hidden
+    /// skin where `hidden_skin` says.
+    fn walk_probe<'a>(
+        body: BodyContext<'a>,
+        normals: &'a [Vec3],
+        hints: &'a [u32],
+        hidden: &'a mut HiddenSkin,
+        hidden_skin: bool,
+    ) -> WalkProbe<'a> {
+        WalkProbe { body, normals, other_of_seed: &[], hint_of_seed: hints, hidden, hidden_skin }
+    }
+
     #[test]
     fn a_detail_point_is_probed_on_its_particle_s_hint() {
         // A coarse ball B folded over a fine ball A (a second sheet of skin): the
@@ -556,14 +568,7 @@ mod tests {
         for hinted in [false, true] {
             let hints = if hinted { &hint_of_seed[..] } else { &[] };
             let mut hidden = HiddenSkin::default();
-            let mut probe = WalkProbe {
-                body: body_context,
-                normals: &normals,
-                other_of_seed: &[],
-                hint_of_seed: hints,
-                hidden: &mut hidden,
-                hidden_skin: true,
-            };
+            let mut probe = walk_probe(body_context, &normals, hints, &mut hidden, true);
             let answer = probe.probe(p, &mut ProbeHint::at(seed), seed);
             assert_eq!(answer.signed_distance < 0.0, hinted, "hinted {hinted}: {answer:?}");
             if hinted {
@@ -606,14 +611,7 @@ mod tests {
         triangle_normals(&surface, &view, &mut normals);
         let body = bare_body(&surface, view, Some(&grid));
         let mut hidden = HiddenSkin::default();
-        let mut probe = WalkProbe {
-            body,
-            normals: &normals,
-            other_of_seed: &[],
-            hint_of_seed: &[],
-            hidden: &mut hidden,
-            hidden_skin: true,
-        };
+        let mut probe = walk_probe(body, &normals, &[], &mut hidden, true);
         let answer = probe.second_opinion(p).expect("the grid holds the body");
         assert!((answer.signed_distance + 0.01).abs() < 1e-3, "1 cm inside A: {answer:?}");
         assert!(answer.normal.dot(&out) > 0.99, "A's face normal: {answer:?}");
@@ -645,14 +643,7 @@ mod tests {
             let body = BodyContext { body_parts: &parts, body_rest: &rest, ..bare_body(&surface, view, Some(&grid)) };
             let mut hidden = HiddenSkin::default();
             hidden.begin(surface.n_vertices());
-            let mut probe = WalkProbe {
-                body,
-                normals: &normals,
-                other_of_seed: &[],
-                hint_of_seed: &[],
-                hidden: &mut hidden,
-                hidden_skin,
-            };
+            let mut probe = walk_probe(body, &normals, &[], &mut hidden, hidden_skin);
             let answer = probe.probe(p, &mut ProbeHint::at(seed), seed);
             if hidden_skin {
                 assert!((answer.signed_distance + 0.025).abs() < 1e-3, "2.5 cm inside B: {answer:?}");
