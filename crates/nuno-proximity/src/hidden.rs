@@ -149,6 +149,27 @@ pub fn union_answer(
     if other.signed_distance < c.signed_distance { other } else { c }
 }
 
+/// The generalized winding number of the body's surface at `p` (Jacobson et al. 2013):
+/// the solid angle its triangles subtend, over 4π. About 1 inside, 0 outside, 2 where
+/// two parts overlap, however the skin passes through itself, so it settles what the
+/// closest point's side cannot where one part's skin lies inside another.
+///
+/// It reads every triangle (26,756 on the default body): for checks, not for each
+/// step. `crates/nuno/tests/pipeline.rs` asks it where the exact oracle finds a
+/// particle outside but near the skin.
+pub fn winding_number(surface: &BodySurface, view: &BodyView<'_>, p: Vec3) -> f64 {
+    let mut sum = 0.0f64;
+    for t in 0..surface.triangles().len() as u32 {
+        let [a, b, c] = view.triangle(surface, t).map(|x| (x - p).cast::<f64>());
+        let (la, lb, lc) = (a.norm(), b.norm(), c.norm());
+        // Van Oosterom and Strackee's solid angle of a triangle seen from the origin.
+        let det = a.dot(&b.cross(&c));
+        let den = la * lb * lc + a.dot(&b) * lc + b.dot(&c) * la + c.dot(&a) * lb;
+        sum += 2.0 * det.atan2(den);
+    }
+    sum / (4.0 * std::f64::consts::PI)
+}
+
 /// Walks downhill towards `p` from `start` over the vertices labelled as `start` is.
 fn walk_on_part(surface: &BodySurface, view: &BodyView<'_>, parts: &[u16], p: Vec3, start: u32, max_steps: u32) -> u32 {
     let part = parts.get(start as usize).copied();
@@ -224,5 +245,10 @@ mod tests {
         let as_at_rest = PartLabels { rest: &body.positions, ..labels };
         assert_eq!(hidden.cover(&surface, &view, as_at_rest, deep), None);
         assert_eq!(union_answer(&surface, &view, as_at_rest, &mut hidden, p, on_a, InsideTest::PseudoNormal), on_a);
+        // The winding number says what the closest point's side could not.
+        let w = |q: Vec3| winding_number(&surface, &view, q);
+        assert!((w(p) - 1.0).abs() < 1e-6, "inside ball 1: {}", w(p));
+        assert!((w(Vec3::new(0.09, 0.0, 0.0)) - 2.0).abs() < 1e-6, "inside both");
+        assert!(w(Vec3::new(-0.15, 0.0, 0.0)).abs() < 1e-6, "outside both");
     }
 }

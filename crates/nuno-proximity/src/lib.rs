@@ -102,7 +102,9 @@ pub use cache::{
     locate, locate_tracked, or_nearer_around, triangle_normals, walk_from,
 };
 pub use grid::{OTHER_PART_APART_M, VertexGrid};
-pub use hidden::{HIDDEN_DEPTH_M, HIDDEN_FOLD_RATIO, HIDDEN_REACH_M, HiddenSkin, PartLabels, union_answer};
+pub use hidden::{
+    HIDDEN_DEPTH_M, HIDDEN_FOLD_RATIO, HIDDEN_REACH_M, HiddenSkin, PartLabels, union_answer, winding_number,
+};
 pub use motion::{BodyMotion, PART_REACH_M};
 pub use nuno_mesh::geometry::{ClosestPoint, Feature, closest_point_on_triangle};
 pub use oracle::{Oracle, OracleAnswer};

@@ -4,7 +4,10 @@
 //! Every frame is measured: NaN, penetration of the garment's particles into the body
 //! parts it collides with (exact oracle), peak structural strain, how far attached
 //! particles are from their body points, and whether the nearest-vertex cache agrees
-//! with the oracle's closest point. The figures are written to
+//! with the oracle's closest point. On every fourth frame, where the whole body's
+//! oracle finds a particle outside but near the skin, the body's winding number says
+//! whether it is inside after all (skin pressed inside another body part reads outside
+//! by the closest point's side): reported, not asserted. The figures are written to
 //! `target/test-output/pipeline/report.txt` and docs/pipeline.md.
 //!
 //! FIXME(acceptance): the issue asks for depth ≤ 2 mm and strain ≤ 10% after every
@@ -33,7 +36,7 @@ use nuno::body::bvh::Bvh;
 use nuno::mesh::LengthUnit;
 use nuno::mesh::Vec3;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
-use nuno::proximity::{BodyView, Oracle};
+use nuno::proximity::{BodyView, Oracle, winding_number};
 use nuno::{GarmentSpec, MotionSource, Scene, SceneParams};
 use nuno_testkit::shared_data;
 
@@ -72,6 +75,11 @@ struct Outcome {
     /// Closure pair ends found on the other side of their partner than at rest, summed
     /// over frames (a tie holds the distance, the braces the side).
     closure_sides_flipped: usize,
+    /// Particles the whole body's oracle finds outside, 2–30 mm from the skin, that
+    /// the winding number finds inside (skin pressed inside another body part reads
+    /// outside by the closest point's side; docs/pipeline.md), on every fourth frame:
+    /// (samples, frames with one, farthest from the skin in mm).
+    inside_by_winding: (usize, usize, f32),
     ms_per_frame: f64,
 }
 
@@ -110,6 +118,7 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         worst_closure_strain: 0.0,
         worst_closure_opening_mm: 0.0,
         closure_sides_flipped: 0,
+        inside_by_winding: (0, 0, 0.0),
         ms_per_frame: 0.0,
     };
     let skirt = garment.contains("skirt");
@@ -132,6 +141,18 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         o.frames_deeper_2mm += usize::from(depth > 2.0);
         let body_now = scene.body_positions().to_vec();
         let view = BodyView::still(&body_now);
+        if f % 4 == 0 {
+            let mut here = 0;
+            for p in scene.garments()[0].positions().to_vec() {
+                let a = scene.oracle().query(p);
+                if !a.inside && (0.002..0.03).contains(&a.distance) && winding_number(scene.surface(), &view, p) > 0.5 {
+                    here += 1;
+                    o.inside_by_winding.2 = o.inside_by_winding.2.max(1e3 * a.distance);
+                }
+            }
+            o.inside_by_winding.0 += here;
+            o.inside_by_winding.1 += usize::from(here > 0);
+        }
         let g = &scene.garments()[0];
         let x = g.positions().to_vec();
         assert!(x.iter().all(|p| p.iter().all(|c| c.is_finite())), "{clip} {garment} frame {f}: NaN");
@@ -300,6 +321,10 @@ fn garments_ride_real_motion() {
             o.cache_agree.1,
             o.cache_ties,
             o.ms_per_frame
+        );
+        let line = format!(
+            "{line}; by the winding number inside where the oracle reads outside (2–30 mm from the skin, every fourth frame): {} samples on {} frames, farthest {:.1} mm from the skin",
+            o.inside_by_winding.0, o.inside_by_winding.1, o.inside_by_winding.2
         );
         let line = if o.worst_girth_demand.is_finite() {
             format!(
