@@ -115,7 +115,7 @@ impl Default for CacheParams {
             verify_beyond_m: 0.02,
             exact_within_m: 0.06,
             other_part_within_m: 0.04,
-            fold_ratio: 0.7,
+            fold_ratio: DEFAULT_FOLD_RATIO,
             fold_every_frame_within_m: 0.01,
         }
     }
@@ -567,7 +567,7 @@ impl NearestCache {
         let rest = &self.rest;
         let reach = distance + FOLD_REACH_M;
         let near = |w: u32, q: Vec3| {
-            rest.get(w as usize).is_some_and(|&r| (q - at).norm_squared() < ratio2 * (r - rest_v).norm_squared())
+            rest.get(w as usize).is_some_and(|&r| pressed_together((q - at).norm_squared(), r, rest_v, ratio2))
         };
         self.grid.nearest_within_where(p, reach * reach, near).map(|(w, _)| w)
     }
@@ -1019,9 +1019,31 @@ fn outside_over(
     })
 }
 
+/// [`CacheParams::fold_ratio`]'s default, which [`crate::HIDDEN_FOLD_RATIO`] shares.
+pub(crate) const DEFAULT_FOLD_RATIO: f32 = 0.7;
+
+/// Whether the pose has brought two body vertices together: their squared distance
+/// now `now2` is under `ratio2` times their squared distance at rest (fold partners,
+/// hidden skin).
+pub(crate) fn pressed_together(now2: f32, rest_a: Vec3, rest_b: Vec3, ratio2: f32) -> bool {
+    now2 < ratio2 * (rest_a - rest_b).norm_squared()
+}
+
 /// Walks downhill over the vertex graph from `start`; returns (vertex, squared
 /// distance, steps).
 fn walk(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, start: u32, max_steps: u32) -> (u32, f32, u32) {
+    walk_where(surface, view, p, start, max_steps, |_| true)
+}
+
+/// [`walk`] over the vertices `keep` accepts only.
+pub(crate) fn walk_where(
+    surface: &BodySurface,
+    view: &BodyView<'_>,
+    p: Vec3,
+    start: u32,
+    max_steps: u32,
+    keep: impl Fn(u32) -> bool,
+) -> (u32, f32, u32) {
     let mut v = start;
     let mut d2 = (view.position(v) - p).norm_squared();
     let mut steps = 0;
@@ -1029,7 +1051,7 @@ fn walk(surface: &BodySurface, view: &BodyView<'_>, p: Vec3, start: u32, max_ste
         let mut best = v;
         for &n in surface.neighbors(v) {
             let dn = (view.position(n) - p).norm_squared();
-            if dn < d2 {
+            if dn < d2 && keep(n) {
                 d2 = dn;
                 best = n;
             }

@@ -22,7 +22,7 @@
 //! nearer than [`HIDDEN_FOLD_RATIO`] of their distance at rest (the coarse cache's
 //! fold partners, `CacheParams::fold_ratio`, use the same test).
 
-use crate::cache::classify;
+use crate::cache::{DEFAULT_FOLD_RATIO, classify, pressed_together, walk_where};
 use crate::{BodySurface, BodyView, Contact, InsideTest, Vec3, VertexGrid};
 
 /// How far from a body vertex the skin of another part is looked for (m): deeper
@@ -38,7 +38,7 @@ pub const HIDDEN_DEPTH_M: f32 = 0.001;
 /// blouse at rest (`crates/nuno/tests/tops.rs`, the turned-down collar) without this
 /// rule the seam of the neck and the shoulders read as hidden skin, and the collar's
 /// rim rose: 75 → 234 detail vertices of its top 6 cm 3 mm or more high.
-pub const HIDDEN_FOLD_RATIO: f32 = 0.7;
+pub const HIDDEN_FOLD_RATIO: f32 = DEFAULT_FOLD_RATIO;
 
 /// Steps of the walk over the covering part's vertices towards the point.
 const COVER_WALK_STEPS: u32 = 16;
@@ -108,7 +108,7 @@ impl HiddenSkin {
             let ratio2 = HIDDEN_FOLD_RATIO * HIDDEN_FOLD_RATIO;
             let pressed = |w: u32, q: Vec3| {
                 let w = w as usize;
-                labels.parts[w] != part && (q - x).norm_squared() < ratio2 * (labels.rest[w] - rest).norm_squared()
+                labels.parts[w] != part && pressed_together((q - x).norm_squared(), labels.rest[w], rest, ratio2)
             };
             if let Some((w, _)) = labels.grid.nearest_within_where(x, reach2, pressed)
                 && classify(surface, view, x, w, u32::MAX, InsideTest::PseudoNormal).signed_distance < -HIDDEN_DEPTH_M
@@ -144,7 +144,9 @@ pub fn union_answer(
     // deep vertices three times as often (0.002 → 0.006% of checked vertices).
     let Some(&corners) = surface.triangles().get(c.triangle as usize) else { return c };
     let Some(w) = corners.into_iter().find_map(|v| hidden.cover(surface, view, labels, v)) else { return c };
-    let end = walk_on_part(surface, view, labels.parts, p, w, COVER_WALK_STEPS);
+    // Over the covering part's vertices only.
+    let part = labels.parts[w as usize];
+    let (end, _, _) = walk_where(surface, view, p, w, COVER_WALK_STEPS, |n| labels.parts[n as usize] == part);
     let other = classify(surface, view, p, end, u32::MAX, test);
     if other.signed_distance < c.signed_distance { other } else { c }
 }
@@ -168,27 +170,6 @@ pub fn winding_number(surface: &BodySurface, view: &BodyView<'_>, p: Vec3) -> f6
         sum += 2.0 * det.atan2(den);
     }
     sum / (4.0 * std::f64::consts::PI)
-}
-
-/// Walks downhill towards `p` from `start` over the vertices labelled as `start` is.
-fn walk_on_part(surface: &BodySurface, view: &BodyView<'_>, parts: &[u16], p: Vec3, start: u32, max_steps: u32) -> u32 {
-    let part = parts.get(start as usize).copied();
-    let mut v = start;
-    let mut d2 = (view.position(v) - p).norm_squared();
-    for _ in 0..max_steps {
-        let mut best = v;
-        for &n in surface.neighbors(v) {
-            let dn = (view.position(n) - p).norm_squared();
-            if dn < d2 && parts.get(n as usize).copied() == part {
-                (best, d2) = (n, dn);
-            }
-        }
-        if best == v {
-            break;
-        }
-        v = best;
-    }
-    v
 }
 
 #[cfg(test)]

@@ -664,9 +664,10 @@ impl Wrinkles {
                 // Close the height gap until the edge fits: the higher end comes down and
                 // the lower goes up by half each, or the lower by more where it is pushed
                 // and still misses length (`WrinkleParams::pushed_lift_share`); a pinned
-                // or floored end does not move, the other takes it all. Lowering only the higher end would freeze
-                // valleys: eq. 10 never lifts a vertex that is below a neighbour with
-                // less force, and the compressed-strip scene stayed 15% short.
+                // or floored end does not move, the other takes it all. Lowering only
+                // the higher end would freeze valleys: eq. 10 never lifts a vertex that
+                // is below a neighbour with less force, and the compressed-strip scene
+                // stayed 15% short.
                 let (hi, lo) = if self.h[a] >= self.h[b] { (a, b) } else { (b, a) };
                 let other = displaced(lo, &self.h);
                 let r = ps[hi] - other;
