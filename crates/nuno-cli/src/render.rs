@@ -1,4 +1,4 @@
-//! `nuno render`: OBJ meshes to a PNG with a small CPU rasteriser (orthographic,
+//! `nuno render`: OBJ or PLY meshes to a PNG with a small CPU rasteriser (orthographic,
 //! z-buffered, Lambert-shaded), to look at results without a 3D viewer. Meshes whose
 //! file gives one normal per vertex (nuno's detail surfaces carry their shading
 //! normals, M13) are shaded smoothly with them, as a renderer would light the garment;
@@ -9,10 +9,12 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use nuno::mesh::Vec3;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
+use nuno::mesh::ply::{PlyReadOptions, read_ply};
+use nuno::mesh::{MeshError, MeshFormat};
 
 #[derive(clap::Args)]
 pub(crate) struct RenderArgs {
-    /// OBJ files (metres), drawn in turn with different colours.
+    /// OBJ or PLY files (metres), drawn in turn with different colours.
     #[arg(required = true)]
     meshes: Vec<PathBuf>,
     /// Output PNG.
@@ -61,9 +63,13 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     };
     let mut meshes = Vec::new();
     for m in &args.meshes {
-        let (mesh, report) =
-            read_obj(m, ObjReadOptions::default()).with_context(|| format!("reading {}", m.display()))?;
-        let normals = if args.flat { Vec::new() } else { report.vertex_normals };
+        let read = match MeshFormat::of_path(m) {
+            Some(MeshFormat::Obj) => read_obj(m, ObjReadOptions::default()).map(|(m, r)| (m, r.vertex_normals)),
+            Some(MeshFormat::Ply) => read_ply(m, PlyReadOptions::default()).map(|(m, r)| (m, r.vertex_normals)),
+            None => Err(MeshError::UnknownFormat { path: m.clone() }),
+        };
+        let (mesh, vertex_normals) = read.with_context(|| format!("reading {}", m.display()))?;
+        let normals = if args.flat { Vec::new() } else { vertex_normals };
         meshes.push((mesh, normals));
     }
     let (mut lo, mut hi) = (Vec3::repeat(f32::MAX), Vec3::repeat(f32::MIN));

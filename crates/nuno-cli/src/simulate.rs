@@ -1,11 +1,11 @@
-//! `nuno simulate`: garments on a body driven by a clip; OBJ frames and per-stage times.
+//! `nuno simulate`: garments on a body driven by a clip; OBJ or PLY frames and
+//! per-stage times.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use nuno::body::bvh::Bvh;
-use nuno::mesh::obj::{ObjReadOptions, read_obj};
-use nuno::mesh::{LengthUnit, PolyMesh};
+use nuno::mesh::{LengthUnit, MeshFormat, PolyMesh, read_mesh};
 use nuno::proximity::FollowPolicy;
 use nuno::{BlowUpFallback, ForearmContact, GarmentSpec, MotionSource, RestFit, Scene, SceneParams, StageTable};
 
@@ -14,7 +14,7 @@ pub(crate) struct SimulateArgs {
     /// Body: `default`, a .glb/.gltf/.nbody file, or an MPFB folder.
     #[arg(long, default_value = "default")]
     body: String,
-    /// Garment OBJ files, fitted to the body's rest pose (repeat for several).
+    /// Garment OBJ or PLY files, fitted to the body's rest pose (repeat for several).
     #[arg(long = "garment", required = true)]
     garments: Vec<PathBuf>,
     /// Unit of the garment files: m, dm, cm, mm, or auto (from the coordinates: under
@@ -27,9 +27,13 @@ pub(crate) struct SimulateArgs {
     /// Seconds to simulate after the 1 s blend-in (default: the whole clip).
     #[arg(long)]
     seconds: Option<f64>,
-    /// Output folder for OBJ frames.
+    /// Output folder for the frames.
     #[arg(long, default_value = "out/simulate")]
     out: PathBuf,
+    /// Format of the frames: obj (text; keeps the body's UVs and groups) or ply
+    /// (binary little-endian: positions, normals, faces; smaller and faster to write).
+    #[arg(long, default_value = "obj")]
+    format: String,
     /// Write every Nth frame (0: none).
     #[arg(long, default_value_t = 1)]
     every: u32,
@@ -67,7 +71,7 @@ pub(crate) struct SimulateArgs {
 fn load_garment(path: &Path, units: &str) -> anyhow::Result<PolyMesh> {
     let unit = match units {
         "auto" => {
-            let (probe, _) = read_obj(path, ObjReadOptions::default())?;
+            let probe = read_mesh(path, LengthUnit::Metre)?;
             let m = probe.positions.iter().flat_map(|p| p.iter().map(|c| c.abs())).fold(0.0f32, f32::max);
             if m < 2.5 {
                 LengthUnit::Metre
@@ -81,10 +85,10 @@ fn load_garment(path: &Path, units: &str) -> anyhow::Result<PolyMesh> {
         }
         u => LengthUnit::parse(u).with_context(|| format!("--units {u:?}: use m, dm, cm, mm or auto"))?,
     };
-    Ok(read_obj(path, ObjReadOptions { unit })?.0)
+    Ok(read_mesh(path, unit)?)
 }
 
-/// A garment spec per OBJ file, named by its file stem, in `units` (see `--units`).
+/// A garment spec per OBJ or PLY file, named by its file stem, in `units` (see `--units`).
 pub(crate) fn garment_specs(paths: &[PathBuf], units: &str) -> anyhow::Result<Vec<GarmentSpec>> {
     paths
         .iter()
@@ -124,6 +128,9 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         "detail" => (false, true),
         "both" => (true, true),
         w => bail!("--write {w:?}: use coarse, detail or both"),
+    };
+    let Some(format) = MeshFormat::parse(&args.format) else {
+        bail!("--format {:?}: use obj or ply", args.format);
     };
     if args.coarse_only && args.write == "detail" {
         bail!("--write detail needs the surface stage; drop --coarse-only");
@@ -179,7 +186,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         let mut stats = scene.step(1.0 / 60.0)?;
         if args.every > 0 && k % u64::from(args.every) == 0 {
             let start = std::time::Instant::now();
-            nuno::demo::write_scene_frame(&scene, &args.out, k as u32, write_coarse, write_detail)?;
+            nuno::demo::write_scene_frame(&scene, &args.out, k as u32, write_coarse, write_detail, format)?;
             stats.add(nuno::Stage::Export, start.elapsed().as_secs_f64());
         }
         table.push(&stats);

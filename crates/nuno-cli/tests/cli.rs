@@ -142,6 +142,63 @@ fn simulate_writes_coarse_and_detail_frames_and_render_draws_them() {
     assert!(err.contains("--write \"all\""), "{err}");
 }
 
+/// `--format ply` writes binary PLY frames that read back as the OBJ frames of the same
+/// run do (the same positions to the bit, the same faces, the detail surface's shading
+/// normals), and `render` draws them; a garment may itself be a PLY file.
+#[test]
+fn simulate_writes_ply_frames_that_match_its_obj_frames() {
+    let out = nuno_testkit::scratch_dir("cli-simulate-ply");
+    let skirt = nuno_testkit::shared_data("garments/makehuman-on-female/skirt_pencil_on_female.obj");
+    let clip = nuno_testkit::shared_data("mocap/cmu-mb/02_01.bvh");
+    let run = |garment: &std::path::Path, format: &str| {
+        let dir = out.join(format);
+        let o = nuno()
+            .args(["simulate", "--garment"])
+            .arg(garment)
+            .arg("--clip")
+            .arg(&clip)
+            .args(["--seconds", "0.0", "--every", "30", "--format", format, "--out"])
+            .arg(&dir)
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        dir
+    };
+    let (obj, ply) = (run(&skirt, "obj"), run(&skirt, "ply"));
+    for stem in ["body_00030", "coarse0_00030", "detail0_00030"] {
+        let (a, ra) = nuno::mesh::obj::read_obj(&obj.join(format!("{stem}.obj")), Default::default()).expect("OBJ");
+        let (b, rb) = nuno::mesh::ply::read_ply(&ply.join(format!("{stem}.ply")), Default::default()).expect("PLY");
+        assert_eq!(a.positions, b.positions, "{stem}");
+        assert_eq!(a.faces, b.faces, "{stem}");
+        assert_eq!(ra.vertex_normals.len(), rb.vertex_normals.len(), "{stem}");
+        assert!(ra.vertex_normals.iter().zip(&rb.vertex_normals).all(|(x, y)| (x - y).norm() < 1e-6), "{stem}");
+    }
+    let png = out.join("ply.png");
+    let o = nuno()
+        .arg("render")
+        .arg(ply.join("body_00030.ply"))
+        .arg(ply.join("detail0_00030.ply"))
+        .arg("--out")
+        .arg(&png)
+        .args(["--height", "100"])
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The garment as PLY (decimetres, as the OBJ is): the same run.
+    let (mesh, _) = nuno::mesh::obj::read_obj(&skirt, Default::default()).expect("OBJ");
+    let as_ply = out.join("skirt_pencil_on_female.ply");
+    let opts = nuno::mesh::ply::PlyWriteOptions::default();
+    nuno::mesh::ply::write_ply_file(&as_ply, &mesh.positions, nuno::mesh::ply::PlyFaces::Mesh(&mesh.faces), opts)
+        .expect("writes");
+    let again = run(&as_ply, "ply");
+    let read = |d: &std::path::Path| nuno::mesh::ply::read_ply(&d.join("coarse0_00030.ply"), Default::default());
+    assert_eq!(read(&again).expect("PLY").0.positions, read(&ply).expect("PLY").0.positions);
+    let o =
+        nuno().args(["simulate", "--garment"]).arg(&skirt).arg("--clip").arg(&clip).args(["--format", "fbx"]).output();
+    let err = String::from_utf8_lossy(&o.expect("runs").stderr).into_owned();
+    assert!(err.contains("--format \"fbx\": use obj or ply"), "{err}");
+}
+
 #[test]
 fn simulate_steps_several_garments_in_parallel() {
     let out = nuno_testkit::scratch_dir("cli-parallel");

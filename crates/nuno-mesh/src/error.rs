@@ -96,6 +96,22 @@ pub enum MeshError {
         /// What is wrong.
         message: String,
     },
+    /// A syntax or content error in a PLY file.
+    #[error("{path}: {element}: {message}")]
+    Ply {
+        /// The file (or the name given to in-memory bytes).
+        path: PathBuf,
+        /// Where: `header line 3`, `vertex 12`, `face 7`, `element face`.
+        element: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A mesh file whose extension names no format nuno reads or writes.
+    #[error("{path}: unknown mesh format; use a .obj or .ply file")]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+    },
     /// An I/O error reading or writing a file.
     #[error("{path}: {source}")]
     Io {

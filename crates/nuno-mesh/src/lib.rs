@@ -11,7 +11,9 @@
 //! file is read or written ([`LengthUnit`]); MakeHuman's OBJ files are decimetres.
 //!
 //! Bad input never panics: [`PolyMesh::validate`] and [`Topology::new`] name the bad
-//! element (vertex, face or edge index), and the OBJ reader names the file and line.
+//! element (vertex, face or edge index), the OBJ reader names the file and line, and
+//! the PLY reader ([`ply`], the binary format for frame sequences) the file and the
+//! header line or element.
 //!
 //! **This crate knows nothing of time, bodies or cloth**: it is geometry and topology
 //! only, so every other nuno crate can depend on it and on nothing sideways.
@@ -50,14 +52,17 @@
 
 pub mod cage;
 mod error;
+mod format;
 pub mod geometry;
 mod mesh;
 pub mod obj;
+pub mod ply;
 pub mod shapes;
 mod topology;
 mod units;
 
 pub use error::MeshError;
+pub use format::{MeshFormat, read_mesh};
 pub use mesh::{Face, PolyMesh, vertex_normals_into};
 pub use topology::{Adjacency, NO_FACE, Topology};
 pub use units::LengthUnit;

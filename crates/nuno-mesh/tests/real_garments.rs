@@ -142,6 +142,33 @@ fn garment_round_trips_exactly_in_metres() {
     assert!(report.vertex_normals.iter().zip(&normals).all(|(a, b)| (a - b).norm() < 1e-6));
 }
 
+/// Every real garment, and the body, through binary PLY and back from a file: the same
+/// positions to the bit (metres, and decimetres as MakeHuman's files are), the same
+/// faces, quads kept; as decimetres the file is read back with that unit, through the
+/// extension dispatch the CLI uses.
+#[test]
+fn real_meshes_round_trip_through_ply() {
+    use nuno_mesh::ply::{PlyFaces, PlyWriteOptions, write_ply_file};
+    let dir = nuno_testkit::scratch_dir("nuno-mesh-ply");
+    let files = GARMENTS.iter().map(|g| format!("garments/{}", g.file)).chain(["body/derived/hm08_female.obj".into()]);
+    for rel in files {
+        let mesh = load_dm(&rel);
+        let path = dir.join("mesh.ply");
+        write_ply_file(&path, &mesh.positions, PlyFaces::Mesh(&mesh.faces), PlyWriteOptions::default())
+            .unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let back = nuno_mesh::read_mesh(&path, LengthUnit::Metre).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        assert_eq!(back.positions, mesh.positions, "{rel}");
+        assert_eq!(back.faces, mesh.faces, "{rel}");
+        let dm = PlyWriteOptions { unit: LengthUnit::Decimetre, normals: None };
+        write_ply_file(&path, &mesh.positions, PlyFaces::Mesh(&mesh.faces), dm)
+            .unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let back = nuno_mesh::read_mesh(&path, LengthUnit::Decimetre).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        for (a, b) in back.positions.iter().zip(&mesh.positions) {
+            approx::assert_relative_eq!(a, b, epsilon = 1e-6);
+        }
+    }
+}
+
 #[test]
 fn blouse_needs_orientation_repair() {
     let path = shared_data("garments/makehuman-on-female/blouse_longsleeve_on_female.obj");

@@ -4,7 +4,8 @@
 //! `nuno-refine` and `nuno-wrinkle` to the coarse model and the body proximity.
 
 use nuno_coarse::ClothModel;
-use nuno_mesh::{Face, PolyMesh, Vec3};
+use nuno_mesh::ply::{PlyFaces, PlyWriteOptions, write_ply_file};
+use nuno_mesh::{Face, MeshFormat, PolyMesh, Vec3};
 use nuno_proximity::{
     BodyMotion, BodySurface, BodyView, Contact, HiddenSkin, InsideTest, PartLabels, TRACKED_WALK_STEPS, VertexGrid,
     locate, locate_tracked, or_nearer_around, triangle_normals, union_answer, walk_from,
@@ -495,10 +496,19 @@ impl GarmentSurface {
         PolyMesh::new(self.positions().to_vec(), self.indices().iter().map(|&t| Face::Tri(t)).collect())
     }
 
-    /// Writes this frame's detail surface, with its shading normals, as OBJ.
-    pub fn write_obj(&self, path: &std::path::Path) -> Result<(), nuno_mesh::MeshError> {
-        let opts = nuno_mesh::obj::ObjWriteOptions { normals: Some(self.normals()), ..Default::default() };
-        nuno_mesh::obj::write_obj_file(path, &self.detail_mesh(), opts)
+    /// Writes this frame's detail surface, with its shading normals, as OBJ or as
+    /// binary PLY (written from the surface's own buffers, no mesh copy).
+    pub fn write(&self, path: &std::path::Path, format: MeshFormat) -> Result<(), nuno_mesh::MeshError> {
+        match format {
+            MeshFormat::Obj => {
+                let opts = nuno_mesh::obj::ObjWriteOptions { normals: Some(self.normals()), ..Default::default() };
+                nuno_mesh::obj::write_obj_file(path, &self.detail_mesh(), opts)
+            }
+            MeshFormat::Ply => {
+                let opts = PlyWriteOptions { normals: Some(self.normals()), ..Default::default() };
+                write_ply_file(path, self.positions(), PlyFaces::Triangles(self.indices()), opts)
+            }
+        }
     }
 }
 
