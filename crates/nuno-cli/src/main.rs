@@ -45,7 +45,7 @@ enum Command {
     GpuCheck(gpu_check::GpuCheckArgs),
     /// Render OBJ meshes to a PNG (orthographic, shaded), to look at frames.
     Render(render::RenderArgs),
-    /// Play a BVH clip on a body and write OBJ frames of the posed body.
+    /// Play a BVH clip on a body and write OBJ or PLY frames of the posed body.
     Play(play::PlayArgs),
     /// Extract a helper garment (e.g. `helper-skirt`) from an MPFB folder, shaped like the
     /// young female body, as an OBJ in metres.

@@ -1,4 +1,4 @@
-//! `nuno play`: a clip on a body, written as OBJ frames of the posed body.
+//! `nuno play`: a clip on a body, written as OBJ or PLY frames of the posed body.
 
 use std::path::PathBuf;
 
@@ -7,8 +7,10 @@ use nuno::body::BodyPoser;
 use nuno::body::bvh::Bvh;
 use nuno::body::motion::Playback;
 use nuno::body::retarget::{Method, RetargetOptions, Retargeter};
-use nuno::mesh::PolyMesh;
+use nuno::demo::frame_path;
 use nuno::mesh::obj::{ObjWriteOptions, write_obj_file};
+use nuno::mesh::ply::{PlyFaces, PlyWriteOptions, write_ply_file};
+use nuno::mesh::{MeshFormat, PolyMesh};
 
 #[derive(clap::Args)]
 pub(crate) struct PlayArgs {
@@ -18,9 +20,12 @@ pub(crate) struct PlayArgs {
     /// BVH clip.
     #[arg(long)]
     clip: PathBuf,
-    /// Output folder for OBJ frames.
+    /// Output folder for the frames.
     #[arg(long, default_value = "out/play")]
     out: PathBuf,
+    /// Format of the frames: obj or ply (binary; see `simulate --format`).
+    #[arg(long, default_value = "obj")]
+    format: String,
     /// Frames per second to write.
     #[arg(long, default_value_t = 30.0)]
     fps: f64,
@@ -40,6 +45,9 @@ pub(crate) fn run(args: &PlayArgs) -> anyhow::Result<()> {
         "copy" => Method::CopyRotations,
         m => bail!("--method {m:?}: use `paper` or `copy`"),
     };
+    let Some(format) = MeshFormat::parse(&args.format) else {
+        bail!("--format {:?}: use obj or ply", args.format);
+    };
     if !(args.fps > 0.0 && args.fps.is_finite()) {
         bail!("--fps {} must be > 0", args.fps);
     }
@@ -54,9 +62,18 @@ pub(crate) fn run(args: &PlayArgs) -> anyhow::Result<()> {
     for k in 0..n {
         retarget.pose_at(&clip, clip.motion_start_s() + k as f64 / args.fps, Playback::Clamp, &mut pose);
         poser.pose(&body, &pose);
-        mesh.positions.copy_from_slice(poser.positions());
-        let path = args.out.join(format!("body_{k:05}.obj"));
-        write_obj_file(&path, &mesh, ObjWriteOptions { normals: Some(poser.normals()), ..Default::default() })?;
+        let path = frame_path(&args.out, "body", k as u32, format);
+        let normals = Some(poser.normals());
+        match format {
+            MeshFormat::Obj => {
+                mesh.positions.copy_from_slice(poser.positions());
+                write_obj_file(&path, &mesh, ObjWriteOptions { normals, ..Default::default() })?;
+            }
+            MeshFormat::Ply => {
+                let opts = PlyWriteOptions { normals, ..Default::default() };
+                write_ply_file(&path, poser.positions(), PlyFaces::Mesh(&mesh.faces), opts)?;
+            }
+        }
         bar.inc(1);
     }
     bar.finish_and_clear();

@@ -20,8 +20,22 @@ fn play_writes_posed_body_frames() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("5 frames") && stdout.contains("CmuMotionBuilder"), "{stdout}");
-    let (mesh, _) = nuno::mesh::obj::read_obj(&out.join("body_00004.obj"), Default::default()).expect("valid OBJ");
+    let (mesh, obj) = nuno::mesh::obj::read_obj(&out.join("body_00004.obj"), Default::default()).expect("valid OBJ");
     assert_eq!(mesh.n_vertices(), 13_380);
+    // The same frames as PLY: the same positions to the bit, and the normals.
+    let o = nuno()
+        .args(["play", "--clip"])
+        .arg(&clip)
+        .args(["--seconds", "0.2", "--fps", "20", "--format", "ply", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ply, report) = nuno::mesh::ply::read_ply(&out.join("body_00004.ply"), Default::default()).expect("PLY");
+    assert_eq!(ply.positions, mesh.positions);
+    assert_eq!(ply.faces, mesh.faces);
+    assert!(report.vertex_normals.iter().zip(&obj.vertex_normals).all(|(a, b)| (a - b).norm() < 1e-6));
+    assert_eq!(report.vertex_normals.len(), 13_380);
 }
 
 #[test]
