@@ -43,15 +43,17 @@ pub const HIDDEN_FOLD_RATIO: f32 = DEFAULT_FOLD_RATIO;
 /// Steps of the walk over the covering part's vertices towards the point.
 const COVER_WALK_STEPS: u32 = 16;
 
-/// Per body vertex, whether it lies inside another body part this frame, found when
-/// first asked and remembered until [`HiddenSkin::begin`] starts the next frame (no
-/// allocation after the first frame).
+/// Per body vertex, whether another body part presses against it this frame and
+/// whether it lies inside that part, found when first asked and remembered until
+/// [`HiddenSkin::begin`] starts the next frame (no allocation after the first frame).
 #[derive(Clone, Debug, Default)]
 pub struct HiddenSkin {
     /// Per body vertex, the frame it was last looked at (0: never).
     seen: Vec<u32>,
     /// Per body vertex, a vertex of the part it lies inside, or `u32::MAX`.
     cover: Vec<u32>,
+    /// Per body vertex, whether another part presses against it ([`HiddenSkin::pressed`]).
+    pressed: Vec<bool>,
     frame: u32,
     /// Vertices looked at and found hidden since [`HiddenSkin::begin`].
     looked: u32,
@@ -78,6 +80,7 @@ impl HiddenSkin {
             self.seen.clear();
             self.seen.resize(n_vertices, 0);
             self.cover.resize(n_vertices, u32::MAX);
+            self.pressed.resize(n_vertices, false);
             self.frame = 0;
         }
         self.frame += 1;
@@ -95,6 +98,22 @@ impl HiddenSkin {
     /// [`HIDDEN_FOLD_RATIO`] of their distance at rest, the nearest, with `v`
     /// classified on its triangles.
     pub fn cover(&mut self, surface: &BodySurface, view: &BodyView<'_>, labels: PartLabels<'_>, v: u32) -> Option<u32> {
+        self.look(surface, view, labels, v)?;
+        Some(self.cover[v as usize]).filter(|&w| w != u32::MAX)
+    }
+
+    /// Whether another body part presses against vertex `v`: has a vertex within
+    /// [`HIDDEN_REACH_M`] that the pose brought nearer than [`HIDDEN_FOLD_RATIO`] of
+    /// their distance at rest (the armpit, the inner thighs, a bent knee's hollow),
+    /// whether or not it holds `v` inside ([`HiddenSkin::cover`]). There walks over
+    /// the body end in the wrong basin most often.
+    pub fn pressed(&mut self, surface: &BodySurface, view: &BodyView<'_>, labels: PartLabels<'_>, v: u32) -> bool {
+        self.look(surface, view, labels, v).is_some() && self.pressed[v as usize]
+    }
+
+    /// Looks at vertex `v` once per frame; `None` where the labels or the memo do not
+    /// fit the surface, or `v` is not one of its vertices.
+    fn look(&mut self, surface: &BodySurface, view: &BodyView<'_>, labels: PartLabels<'_>, v: u32) -> Option<()> {
         let (i, n) = (v as usize, surface.n_vertices());
         if labels.parts.len() != n || labels.rest.len() != n || self.seen.len() != n || i >= n {
             return None;
@@ -110,14 +129,16 @@ impl HiddenSkin {
                 let w = w as usize;
                 labels.parts[w] != part && pressed_together((q - x).norm_squared(), labels.rest[w], rest, ratio2)
             };
-            if let Some((w, _)) = labels.grid.nearest_within_where(x, reach2, pressed)
+            let partner = labels.grid.nearest_within_where(x, reach2, pressed);
+            self.pressed[i] = partner.is_some();
+            if let Some((w, _)) = partner
                 && classify(surface, view, x, w, u32::MAX, InsideTest::PseudoNormal).signed_distance < -HIDDEN_DEPTH_M
             {
                 self.cover[i] = w;
                 self.hidden += 1;
             }
         }
-        Some(self.cover[i]).filter(|&w| w != u32::MAX)
+        Some(())
     }
 }
 
@@ -206,6 +227,8 @@ mod tests {
         // Its far side is not.
         let far = (0..n_a).min_by(|&u, &v| x(u).total_cmp(&x(v))).expect("vertices");
         assert_eq!(hidden.cover(&surface, &view, labels, far), None);
+        // Pressed where the other ball's skin came nearer than at rest, inside it or not.
+        assert!(hidden.pressed(&surface, &view, labels, deep) && !hidden.pressed(&surface, &view, labels, far));
         // 5 mm outside ball 0, 2.5 cm inside ball 1.
         let p = Vec3::new(0.105, 0.0, 0.0);
         let on_a = classify(&surface, &view, p, deep, u32::MAX, InsideTest::PseudoNormal);

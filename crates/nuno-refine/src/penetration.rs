@@ -77,6 +77,15 @@ pub trait BodyProbe {
         let _ = p;
         None
     }
+    /// [`BodyProbe::second_opinion`] on `p`, whose probe found it outside by less than
+    /// [`PenetrationParams::pressed_doubt_m`] at `answer` (the hint that probe left),
+    /// where the probe judges that answer doubtful: on skin another body part presses
+    /// against, where the walks end in the wrong basin most often. `None` elsewhere
+    /// (the default: never).
+    fn second_opinion_where_pressed(&mut self, p: Vec3, answer: ProbeHint) -> Option<ProbeAnswer> {
+        let _ = (p, answer);
+        None
+    }
     /// Whether seeds `a` and `b` (from [`BodyProbe::seed`]) lie on the same body part,
     /// as far as the probe can tell (a limb, the torso). Where a patch's corners are
     /// seeded on different parts, [`Penetration::run`] probes each of its detail points
@@ -179,6 +188,25 @@ pub struct PenetrationParams {
     /// final heights, detail collision 3.52 → 3.17 ms. Before the part-by-part bound:
     /// 999 → 876 final heights there, 4.20 → 3.88 ms, and none skipped in the walk.
     pub final_bounds: bool,
+    /// A probe that finds a point outside by less than this (m) and ends on skin
+    /// another body part presses against asks
+    /// [`BodyProbe::second_opinion_where_pressed`], and the nearer answer is kept: for
+    /// the base point of every vertex [`Penetration::run`] probes, and for every final
+    /// point [`Penetration::clear`] probes. Default 0.02 (a wrinkle's height and
+    /// then some); 0 turns it off.
+    ///
+    /// Where the arm presses on the torso (the armpit) or the thighs on each other,
+    /// each part's skin passes through the other's, and a walk can end on a sheet that
+    /// reads the point outside while the nearer skin has it inside. Measured on
+    /// `crates/nuno/tests/surface_real.rs` (2026-12-18, off → on): the walking blouse's
+    /// deepest checked detail vertex 10.4 → 4.1 mm, checked frames deeper than 2 mm 11
+    /// → 2 of 90; in the dance the pants' frames 43 → 39 and the long skirt's and the
+    /// blouse's shares 0.038 → 0.035% and 0.018 → 0.017%; the walking skirt and pants
+    /// unchanged, lengths and folds within 0.1 points. Cost: detail collision +5% on
+    /// `table1`'s skirt (3.38 → 3.56 ms, medians of five pairs), none measurable on the try-on of pants and
+    /// blouse. Asked also where the skin is not pressed, the second opinion cleared as
+    /// much for 2.5× `table1`'s detail collision.
+    pub pressed_doubt_m: f32,
 }
 
 impl Default for PenetrationParams {
@@ -192,6 +220,7 @@ impl Default for PenetrationParams {
             second_opinion_on_tall_wrinkles: true,
             probe_corners_across_parts: true,
             final_bounds: true,
+            pressed_doubt_m: 0.02,
         }
     }
 }
@@ -206,7 +235,9 @@ impl PenetrationParams {
         check("touch_m", self.touch_m, self.touch_m >= 0.0, "touch distance >= 0 m")?;
         check("cell_slack", self.cell_slack, self.cell_slack >= 0.0, "slack >= 0")?;
         check("iterations", self.iterations as f32, self.iterations >= 1, "at least one iteration")?;
-        check("max_raise_m", self.max_raise_m, self.max_raise_m > 0.0, "a height > 0 m")
+        check("max_raise_m", self.max_raise_m, self.max_raise_m > 0.0, "a height > 0 m")?;
+        let doubt = self.pressed_doubt_m;
+        check("pressed_doubt_m", doubt, (0.0..=0.1).contains(&doubt), "0 <= pressed doubt <= 0.1 m")
     }
 }
 
@@ -572,7 +603,7 @@ impl Penetration {
                     second_opinions += 1;
                     best = other;
                 }
-                best
+                where_pressed(probe, q, *hint, best, params)
             };
             stats.probed += 1;
             let mut ans = probe_at(p + h * n, &mut hint);
@@ -698,6 +729,7 @@ fn raise(
             (first, *hint) = (a, other);
         }
     }
+    first = where_pressed(probe, p, *hint, first, params);
     let (mut best_h, mut best) = (0.0f32, first.signed_distance);
     let mut ans = first;
     let mut h = 0.0f32;
@@ -713,6 +745,7 @@ fn raise(
         }
         h = (h + (params.margin_m - ans.signed_distance) / gain.max(0.25) + 1e-5).min(params.max_raise_m);
         ans = probe.probe(p + h * n, hint, fresh);
+        ans = where_pressed(probe, p + h * n, *hint, ans, params);
         if ans.signed_distance > best {
             (best_h, best) = (h, ans.signed_distance);
         } else {
@@ -724,6 +757,25 @@ fn raise(
         }
     }
     (first.signed_distance, best_h, best > -1e-3)
+}
+
+/// `ans` (a probe's answer for `p`, which left `hint`), or the second opinion where
+/// the probe finds that answer doubtful and the second is nearer
+/// ([`PenetrationParams::pressed_doubt_m`]).
+fn where_pressed(
+    probe: &mut dyn BodyProbe,
+    p: Vec3,
+    hint: ProbeHint,
+    ans: ProbeAnswer,
+    params: &PenetrationParams,
+) -> ProbeAnswer {
+    if !(ans.signed_distance >= params.margin_m && ans.signed_distance < params.pressed_doubt_m) {
+        return ans;
+    }
+    match probe.second_opinion_where_pressed(p, hint) {
+        Some(other) if other.signed_distance.abs() < ans.signed_distance.abs() => other,
+        _ => ans,
+    }
 }
 
 /// Per detail vertex, a distance to the body probed at some point, where that point

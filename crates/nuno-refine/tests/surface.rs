@@ -546,6 +546,64 @@ fn a_push_out_of_the_body_waits_for_a_second_opinion() {
     assert_eq!(pushed[1].1, pushed[0].0, "each push was reconsidered: {pushed:?}");
 }
 
+/// A ball seen through walks that end on a farther sheet that faces away from it: every
+/// point reads outside, 3 mm farther than the ball's skin (a point 5 mm inside reads
+/// 8 mm outside, as where the arm presses on the torso). Where the probe calls the
+/// answer's skin pressed, its second opinion reads the ball.
+struct PressedSheet {
+    ball: Ball,
+    pressed: bool,
+    asked: usize,
+}
+
+impl BodyProbe for PressedSheet {
+    fn seed(&self, _: u32) -> u32 {
+        0
+    }
+    fn probe(&mut self, p: Vec3, hint: &mut ProbeHint, fresh: u32) -> ProbeAnswer {
+        let a = self.ball.probe(p, hint, fresh);
+        ProbeAnswer { signed_distance: a.signed_distance.abs() + 0.003, ..a }
+    }
+    fn second_opinion(&mut self, p: Vec3) -> Option<ProbeAnswer> {
+        let mut hint = ProbeHint::NONE;
+        Some(self.ball.probe(p, &mut hint, 0))
+    }
+    fn second_opinion_where_pressed(&mut self, p: Vec3, _: ProbeHint) -> Option<ProbeAnswer> {
+        self.asked += 1;
+        if self.pressed { self.second_opinion(p) } else { None }
+    }
+}
+
+#[test]
+fn a_walk_on_pressed_skin_that_reads_a_point_outside_defers_to_the_second_opinion() {
+    // The ball's top pokes 5 mm through a flat cloth; the walks read the cloth 8 mm
+    // over it. Asked where the probe calls the skin pressed (and within
+    // `pressed_doubt_m`), the second opinion finds the cloth inside and it is raised
+    // out; not pressed, or not asked, it stays inside.
+    let grid = shapes::grid(6, 6, 0.6, 0.6, 0.0);
+    let (tess, s) = check(&grid, TessellationParams::default());
+    let center = Vec3::new(0.05, -0.095, 0.05);
+    let dist: Vec<f32> = grid.positions.iter().map(|p| (p - center).norm() - 0.1).collect();
+    let mut deepest = Vec::new();
+    for (pressed, doubt) in [(true, 0.02), (false, 0.02), (true, 0.0)] {
+        let params = PenetrationParams { pressed_doubt_m: doubt, cell_slack: 1.0, ..Default::default() };
+        let mut probe = PressedSheet { ball: Ball::new(center, 0.1, f32::INFINITY), pressed, asked: 0 };
+        let mut pen = Penetration::new(&tess);
+        pen.run(&tess, &s, &dist, &mut probe, &params).expect("runs");
+        let heights = pen.floor().to_vec();
+        pen.clear(&tess, &s, &heights, &mut probe, &params).expect("clears");
+        let (h, offset) = cleared(&pen, &heights);
+        let worst = (0..tess.n_detail())
+            .map(|d| (s.positions[d] + h[d] * s.normals[d] + offset[d] - center).norm() - 0.1)
+            .fold(f32::INFINITY, f32::min);
+        println!("pressed {pressed}, doubt {doubt} m: asked {} times, nearest {:.1} mm", probe.asked, worst * 1e3);
+        assert_eq!(probe.asked > 0, doubt > 0.0, "asked only within the doubt");
+        deepest.push(worst);
+    }
+    assert!(deepest[0] > 0.002 - 1e-4, "cleared by the second opinion: {deepest:?}");
+    assert!(deepest[1] < -0.004 && deepest[2] < -0.004, "left 5 mm inside otherwise: {deepest:?}");
+}
+
 /// Two body parts: the one the cloth rests on (a plane `gap` beneath it, all the walks
 /// find) and a ball on the other side (a thigh facing the other), which only the second opinion,
 /// when given, sees.

@@ -299,6 +299,23 @@ impl BodyProbe for WalkProbe<'_> {
         // vertices deeper than 2 mm).
         Some(ProbeAnswer { signed_distance: c.signed_distance, normal: c.normal })
     }
+
+    fn second_opinion_where_pressed(&mut self, p: Vec3, answer: ProbeHint) -> Option<ProbeAnswer> {
+        // Doubtful where another part presses on a corner of the answer's triangle
+        // (`nuno_proximity::HiddenSkin::pressed`, remembered per body vertex and
+        // frame). Asking everywhere instead cleared the walking blouse as well (2
+        // samples deeper than 2 mm, 4.1 mm) but cost `table1` 2.5× its detail
+        // collision (3.9 → 10 ms); asked here, +5% (3.38 → 3.56 ms, medians of five
+        // pairs alternately), and the try-on of pants and blouse no measurable change
+        // (26.1 / 26.2 ms a frame both ways).
+        let (surface, view, grid) = (self.body.surface, self.body.view, self.body.grid?);
+        let labels = PartLabels { parts: self.body.body_parts, rest: self.body.body_rest, grid };
+        let corners = surface.triangles().get(answer.triangle as usize).copied().unwrap_or([answer.vertex; 3]);
+        if !corners.iter().any(|&v| self.hidden.pressed(surface, &view, labels, v)) {
+            return None;
+        }
+        self.second_opinion(p)
+    }
 }
 
 /// The visible surface of one garment, rebuilt every frame from its coarse cloth.
