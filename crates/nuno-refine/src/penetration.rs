@@ -190,10 +190,10 @@ pub struct PenetrationParams {
     pub final_bounds: bool,
     /// A probe that finds a point outside by less than this (m) and ends on skin
     /// another body part presses against asks
-    /// [`BodyProbe::second_opinion_where_pressed`], and the nearer answer is kept: for
-    /// the base point of every vertex [`Penetration::run`] probes, and for every final
-    /// point [`Penetration::clear`] probes. Default 0.02 (a wrinkle's height and
-    /// then some); 0 turns it off.
+    /// [`BodyProbe::second_opinion_where_pressed`], and the nearer answer is kept: in
+    /// [`Penetration::run`] at the base point and at each raise, in
+    /// [`Penetration::clear`] at each final point probed. Default 0.02 (a wrinkle's
+    /// height and then some); 0 turns it off.
     ///
     /// Where the arm presses on the torso (the armpit) or the thighs on each other,
     /// each part's skin passes through the other's, and a walk can end on a sheet that
@@ -203,9 +203,9 @@ pub struct PenetrationParams {
     /// → 2 of 90; in the dance the pants' frames 43 → 39 and the long skirt's and the
     /// blouse's shares 0.038 → 0.035% and 0.018 → 0.017%; the walking skirt and pants
     /// unchanged, lengths and folds within 0.1 points. Cost: detail collision +5% on
-    /// `table1`'s skirt (3.38 → 3.56 ms, medians of five pairs), none measurable on the try-on of pants and
-    /// blouse. Asked also where the skin is not pressed, the second opinion cleared as
-    /// much for 2.5× `table1`'s detail collision.
+    /// `table1`'s skirt (3.38 → 3.56 ms, medians of five pairs), none measurable on
+    /// the try-on of pants and blouse. Asked also where the skin is not pressed, the
+    /// second opinion cleared as much for 2.5× `table1`'s detail collision.
     pub pressed_doubt_m: f32,
 }
 

@@ -186,6 +186,15 @@ impl ProbeTables {
     }
 }
 
+impl<'a> BodyContext<'a> {
+    /// What [`HiddenSkin`] reads of the body besides its surface; `None` without
+    /// [`BodyContext::grid`].
+    fn part_labels(&self) -> Option<PartLabels<'a>> {
+        let grid = self.grid?;
+        Some(PartLabels { parts: self.body_parts, rest: self.body_rest, grid })
+    }
+}
+
 /// Probes the body by short walks from the coarse particles' cached vertices.
 struct WalkProbe<'a> {
     body: BodyContext<'a>,
@@ -209,8 +218,7 @@ impl WalkProbe<'_> {
     /// ([`nuno_proximity::union_answer`]; needs [`BodyContext::body_parts`] and
     /// [`BodyContext::grid`]).
     fn in_union(&mut self, p: Vec3, c: Contact) -> Contact {
-        let Some(grid) = self.body.grid.filter(|_| self.hidden_skin) else { return c };
-        let labels = PartLabels { parts: self.body.body_parts, rest: self.body.body_rest, grid };
+        let Some(labels) = self.body.part_labels().filter(|_| self.hidden_skin) else { return c };
         union_answer(self.body.surface, &self.body.view, labels, self.hidden, p, c, self.body.inside_test)
     }
 }
@@ -308,8 +316,7 @@ impl BodyProbe for WalkProbe<'_> {
         // collision (3.9 → 10 ms); asked here, +5% (3.38 → 3.56 ms, medians of five
         // pairs alternately), and the try-on of pants and blouse no measurable change
         // (26.1 / 26.2 ms a frame both ways).
-        let (surface, view, grid) = (self.body.surface, self.body.view, self.body.grid?);
-        let labels = PartLabels { parts: self.body.body_parts, rest: self.body.body_rest, grid };
+        let (surface, view, labels) = (self.body.surface, self.body.view, self.body.part_labels()?);
         let corners = surface.triangles().get(answer.triangle as usize).copied().unwrap_or([answer.vertex; 3]);
         if !corners.iter().any(|&v| self.hidden.pressed(surface, &view, labels, v)) {
             return None;
