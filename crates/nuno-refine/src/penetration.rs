@@ -207,6 +207,19 @@ pub struct PenetrationParams {
     /// the try-on of pants and blouse. Asked also where the skin is not pressed, the
     /// second opinion cleared as much for 2.5× `table1`'s detail collision.
     pub pressed_doubt_m: f32,
+    /// How often [`Penetration::clear`] probes a pushed vertex again where the push put
+    /// it, and pushes it on along that answer while it is still inside (after the
+    /// second opinion, as before the first push). Default 1; 0 pushes once, at most 8.
+    ///
+    /// A push out of one body part can end inside another where the two overlap (the
+    /// arm and the torso at the armpit), as the coarse collision's pushes can (it
+    /// pushes again, up to three times). Measured on `crates/nuno/tests/surface_real.rs`
+    /// (2026-12-18, 0 → 1): the walking blouse's deepest checked detail vertex 4.1 →
+    /// 3.7 mm, frames deeper than 2 mm 2 → 1; the dance's shares 0.035 / 0.035 / 0.017
+    /// → 0.033 / 0.031 / 0.016%; folds per frame within 2%. Two checks left the walking blouse as one did. Cost
+    /// not measurable: `table1`'s detail collision 3.77 → 3.69 ms (medians of five
+    /// pairs, alternately), the try-on of pants and blouse 26.4 / 26.5 → 26.6 / 27.2 ms.
+    pub push_checks: u32,
 }
 
 impl Default for PenetrationParams {
@@ -221,6 +234,7 @@ impl Default for PenetrationParams {
             probe_corners_across_parts: true,
             final_bounds: true,
             pressed_doubt_m: 0.02,
+            push_checks: 1,
         }
     }
 }
@@ -237,7 +251,8 @@ impl PenetrationParams {
         check("iterations", self.iterations as f32, self.iterations >= 1, "at least one iteration")?;
         check("max_raise_m", self.max_raise_m, self.max_raise_m > 0.0, "a height > 0 m")?;
         let doubt = self.pressed_doubt_m;
-        check("pressed_doubt_m", doubt, (0.0..=0.1).contains(&doubt), "0 <= pressed doubt <= 0.1 m")
+        check("pressed_doubt_m", doubt, (0.0..=0.1).contains(&doubt), "0 <= pressed doubt <= 0.1 m")?;
+        check("push_checks", self.push_checks as f32, self.push_checks <= 8, "at most 8 checks")
     }
 }
 
@@ -303,6 +318,9 @@ pub struct ClearanceStats {
     /// Vertices not probed because their final point's distance at the last check,
     /// less the motion since, still clears them ([`PenetrationParams::final_bounds`]).
     pub skipped_by_bound: usize,
+    /// Pushed vertices found still inside where the push put them, and pushed again
+    /// ([`PenetrationParams::push_checks`]).
+    pub pushed_again: usize,
 }
 
 /// Per-detail-vertex height floors that clear the body, with the state carried across
@@ -628,8 +646,28 @@ impl Penetration {
                 stats.second_opinions += 1;
                 ans = other;
             }
-            let offset =
+            let mut offset =
                 if ans.signed_distance < margin { (margin - ans.signed_distance) * ans.normal } else { Vec3::zeros() };
+            for _ in 0..params.push_checks {
+                if offset == Vec3::zeros() {
+                    break;
+                }
+                // Where the push put it (a push lands at the margin, to rounding).
+                let q = p + h * n + offset;
+                let start = hint.vertex;
+                let mut again = probe.probe(q, &mut hint, start);
+                if again.signed_distance < margin - PUSHED_TO_MARGIN_M
+                    && let Some(other) = probe.second_opinion(q)
+                    && other.signed_distance.abs() < again.signed_distance.abs()
+                {
+                    again = other;
+                }
+                if again.signed_distance >= margin - PUSHED_TO_MARGIN_M {
+                    break;
+                }
+                stats.pushed_again += 1;
+                offset += (margin - again.signed_distance) * again.normal;
+            }
             self.hints[d] = hint;
             if offset == Vec3::zeros() {
                 // (Not where two body parts meet: see `Trust::own_part`.)
@@ -758,6 +796,10 @@ fn raise(
     }
     (first.signed_distance, best_h, best > -1e-3)
 }
+
+/// How far short of the margin a pushed point may read and count as pushed out (m):
+/// rounding, and a probe's answer a tenth of a millimetre off on a curved body.
+const PUSHED_TO_MARGIN_M: f32 = 1e-4;
 
 /// `ans` (a probe's answer for `p`, which left `hint`), or the second opinion where
 /// the probe finds that answer doubtful and the second is nearer

@@ -604,6 +604,72 @@ fn a_walk_on_pressed_skin_that_reads_a_point_outside_defers_to_the_second_opinio
     assert!(deepest[1] < -0.004 && deepest[2] < -0.004, "left 5 mm inside otherwise: {deepest:?}");
 }
 
+/// Two body parts that overlap, each a half-space beside the cloth (their normals in
+/// its plane, so no height clears them): a walk reads a point on the part it is inside
+/// of first, the way a walk ends on the part it started on.
+struct Overlap {
+    mid: Vec3,
+    /// Outward normals of the two parts; a point is inside part k where
+    /// `(p - mid) · axes[k] < edges[k]`.
+    axes: [Vec3; 2],
+    edges: [f32; 2],
+}
+
+impl Overlap {
+    fn signed(&self, p: Vec3) -> [f32; 2] {
+        [0, 1].map(|k| (p - self.mid).dot(&self.axes[k]) - self.edges[k])
+    }
+}
+
+impl BodyProbe for Overlap {
+    fn seed(&self, _: u32) -> u32 {
+        0
+    }
+    fn probe(&mut self, p: Vec3, _: &mut ProbeHint, _: u32) -> ProbeAnswer {
+        let d = self.signed(p);
+        let k = if d[0] < 0.0 || (d[1] >= 0.0 && d[0] < d[1]) { 0 } else { 1 };
+        ProbeAnswer { signed_distance: d[k], normal: self.axes[k] }
+    }
+}
+
+#[test]
+fn a_push_into_an_overlapping_part_is_pushed_on() {
+    // A corner of the cloth lies inside two parts: pushed out of the first it lands
+    // inside the second; checked, it is pushed on out of both.
+    let (_, tess, s, mid, up) = flat_cloth();
+    let a = up.cross(&Vec3::x()).try_normalize(1e-6).unwrap_or_else(|| up.cross(&Vec3::z()).normalize());
+    let b = up.cross(&a);
+    // Each part covers a 1 cm strip along one edge of the 0.6 m cloth.
+    let strip =
+        |axis: Vec3| (0..tess.n_detail()).map(|d| (s.positions[d] - mid).dot(&axis)).fold(f32::MAX, f32::min) + 0.01;
+    let axes = [-a, -b];
+    let mut probe = Overlap { mid, axes, edges: axes.map(strip) };
+    let heights = vec![0.0f32; tess.n_detail()];
+    let mut outcome = Vec::new();
+    for checks in [0, 1] {
+        let params = PenetrationParams { push_checks: checks, cell_slack: 1.0, ..Default::default() };
+        let dist: Vec<f32> = (0..tess.n_coarse())
+            .map(|c| probe.probe(s.positions[c], &mut ProbeHint::at(0), 0).signed_distance)
+            .collect();
+        let mut pen = Penetration::new(&tess);
+        pen.run(&tess, &s, &dist, &mut probe, &params).expect("runs");
+        let stats = pen.clear(&tess, &s, &heights, &mut probe, &params).expect("clears");
+        let (h, offset) = cleared(&pen, &heights);
+        let worst = (0..tess.n_detail())
+            .map(|d| {
+                probe.signed(s.positions[d] + h[d] * s.normals[d] + offset[d]).into_iter().fold(f32::MAX, f32::min)
+            })
+            .fold(f32::MAX, f32::min);
+        println!("{checks} push checks: {stats:?}; nearest part {:.1} mm", worst * 1e3);
+        outcome.push((worst, stats.pushed_again));
+    }
+    assert!(
+        outcome[0].0 < -0.005 && outcome[0].1 == 0,
+        "pushed once, the corner stays in the second part: {outcome:?}"
+    );
+    assert!(outcome[1].0 > 0.002 - 1e-3 && outcome[1].1 > 0, "checked, out of both: {outcome:?}");
+}
+
 /// Two body parts: the one the cloth rests on (a plane `gap` beneath it, all the walks
 /// find) and a ball on the other side (a thigh facing the other), which only the second opinion,
 /// when given, sees.

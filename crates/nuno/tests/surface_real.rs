@@ -145,8 +145,10 @@ fn detail_surfaces_on_real_motion() {
         // wrinkle 9 mm high on a leg rose across a 1 cm gap 2.8 mm into the body part facing it until
         // the final check asked the second opinion for tall wrinkles found outside.
         ("mocap/cmu-mb/02_01.bvh", "pants_on_female.obj", 2.0, 2.0, 0.001, 0.77, 2.0),
-        // The share of deep vertices (0.0002% today: 2 samples, deepest 4.1 mm, 2 checked
-        // frames; 0.0017%, 10.4 mm and 11 frames before a probe that ends on skin
+        // The share of deep vertices (0.0001% today: 1 sample, 3.7 mm, in the overlap of
+        // the arm and the torso; 4.1 mm and 2 frames before a pushed vertex was checked
+        // again, `PenetrationParams::push_checks`; 0.0017%, 10.4 mm and 11 frames before
+        // a probe that ends on skin
         // another body part presses against asked the second opinion,
         // `PenetrationParams::pressed_doubt_m`, when the bounds were 14 mm and 0.0025%;
         // 0.013%, 15.7 mm and 48 frames before the probes measured a point whose
@@ -164,7 +166,7 @@ fn detail_surfaces_on_real_motion() {
         // hung by its fold; 0.054% before the front was braced shut and the torso passed
         // the forearms, docs/pipeline.md: the armpits and cuffs squeezed harder) was
         // 0.127% without the probes' third start on the particle's other body part.
-        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 5.0, 0.0005, 0.69, 50.0),
+        ("mocap/cmu-mb/02_01.bvh", "blouse_longsleeve_on_female.obj", 2.0, 4.5, 0.0003, 0.69, 50.0),
         // The dance tears the long skirt (`FrameStats::overstretched`); its coarse
         // particles reach 47–74 mm deep over seven runs a fraction of a millisecond
         // apart (docs/pipeline.md), and this one run's detail surface follows them.
