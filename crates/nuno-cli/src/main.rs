@@ -20,12 +20,15 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run the embedded default scene (no data files needed): write OBJ frames and
-    /// print per-stage timings.
+    /// Run the embedded default scene (no data files needed): write OBJ or PLY frames
+    /// and print per-stage timings.
     Demo {
-        /// Output folder for OBJ frames.
+        /// Output folder for the frames.
         #[arg(long, default_value = "out/demo")]
         out: PathBuf,
+        /// Format of the frames: obj or ply (binary; see `simulate --format`).
+        #[arg(long, default_value = "obj")]
+        format: String,
         /// Frames at 60 fps.
         #[arg(long, default_value_t = 300)]
         frames: u32,
@@ -99,27 +102,32 @@ fn main() -> anyhow::Result<()> {
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
     match Cli::parse().command {
-        Command::Demo { out, frames, scene, particles } => match scene.as_str() {
-            "sphere" => {
-                let demo =
-                    nuno::demo::SphereDemo { particles, frames, out_dir: Some(out.clone()), ..Default::default() };
-                let bar = progress(u64::from(frames), "sphere drape");
-                let run = demo.run(|_| bar.inc(1)).context("demo failed")?;
-                bar.finish_and_clear();
-                println!("{}", run.table);
-                println!("wrote {} files to {}", run.files.len(), out.display());
+        Command::Demo { out, format, frames, scene, particles } => {
+            let Some(format) = nuno::mesh::MeshFormat::parse(&format) else {
+                anyhow::bail!("--format {format:?}: use obj or ply");
+            };
+            let out_dir = Some(out.clone());
+            match scene.as_str() {
+                "sphere" => {
+                    let demo = nuno::demo::SphereDemo { particles, frames, out_dir, format, ..Default::default() };
+                    let bar = progress(u64::from(frames), "sphere drape");
+                    let run = demo.run(|_| bar.inc(1)).context("demo failed")?;
+                    bar.finish_and_clear();
+                    println!("{}", run.table);
+                    println!("wrote {} files to {}", run.files.len(), out.display());
+                }
+                "tryon" => {
+                    let demo = nuno::demo::TryOnDemo { frames, out_dir, format, ..Default::default() };
+                    let bar = progress(u64::from(frames), "try-on");
+                    let (table, files) = demo.run(|_| bar.inc(1)).context("demo failed")?;
+                    bar.finish_and_clear();
+                    println!("default body in the long skirt, swaying (keyframed), {frames} frames at 60 fps");
+                    println!("{table}");
+                    println!("wrote {} files to {}", files.len(), out.display());
+                }
+                s => anyhow::bail!("--scene {s:?}: use tryon or sphere"),
             }
-            "tryon" => {
-                let demo = nuno::demo::TryOnDemo { frames, out_dir: Some(out.clone()), ..Default::default() };
-                let bar = progress(u64::from(frames), "try-on");
-                let (table, files) = demo.run(|_| bar.inc(1)).context("demo failed")?;
-                bar.finish_and_clear();
-                println!("default body in the long skirt, swaying (keyframed), {frames} frames at 60 fps");
-                println!("{table}");
-                println!("wrote {} files to {}", files.len(), out.display());
-            }
-            s => anyhow::bail!("--scene {s:?}: use tryon or sphere"),
-        },
+        }
         Command::Simulate(args) => simulate::run(&args)?,
         Command::GpuCheck(args) => gpu_check::run(&args)?,
         Command::Render(args) => render::run(&args)?,

@@ -100,6 +100,27 @@ fn demo_runs_without_data() {
         .expect("runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("10 frames"));
+    // The same frames as PLY, for both scenes: the same positions to the bit.
+    for (scene, stem) in [("tryon", "detail0_00009"), ("sphere", "cloth_00009")] {
+        let run = |format: &str| {
+            let dir = out.join(format!("{scene}-{format}"));
+            let o = nuno()
+                .args(["demo", "--frames", "10", "--scene", scene, "--format", format, "--out"])
+                .arg(&dir)
+                .env("NUNO_DATA", "/nonexistent")
+                .output()
+                .expect("runs");
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            dir
+        };
+        let (obj, ply) = (run("obj"), run("ply"));
+        let (a, _) = nuno::mesh::obj::read_obj(&obj.join(format!("{stem}.obj")), Default::default()).expect("OBJ");
+        let (b, _) = nuno::mesh::ply::read_ply(&ply.join(format!("{stem}.ply")), Default::default()).expect("PLY");
+        assert_eq!((a.positions, a.faces), (b.positions, b.faces), "{scene}");
+    }
+    let o = nuno().args(["demo", "--frames", "1", "--format", "stl"]).output().expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--format \"stl\": use obj or ply"), "{err}");
 }
 
 #[test]

@@ -48,8 +48,10 @@ pub struct SphereDemo {
     pub particles: u32,
     /// Frames to simulate at 60 fps. Default 180 (3 s).
     pub frames: u32,
-    /// Where OBJ frames go; `None` writes nothing.
+    /// Where frames go; `None` writes nothing.
     pub out_dir: Option<PathBuf>,
+    /// The frames' file format. Default OBJ.
+    pub format: MeshFormat,
     /// Material and simulation settings.
     pub material: Material,
     /// Simulation settings.
@@ -62,6 +64,7 @@ impl Default for SphereDemo {
             particles: 289,
             frames: 180,
             out_dir: None,
+            format: MeshFormat::Obj,
             material: Material::default(),
             params: SimParams::default(),
         }
@@ -108,12 +111,12 @@ impl SphereDemo {
         let mut scene = scenes::build(&config, &self.material, &self.params)?;
         let mut table = StageTable::default();
         let mut files = Vec::new();
-        let mut frame_mesh: PolyMesh = scene.mesh.clone();
+        let frame_mesh: PolyMesh = scene.mesh.clone();
         if let Some(dir) = &self.out_dir {
             let sphere = scene.hook.sphere.map(|s| nuno_mesh::shapes::uv_sphere(s.center, s.radius_m, 32, 16));
             if let Some(sphere) = sphere {
-                let path = dir.join("sphere.obj");
-                write_obj_file(&path, &sphere, ObjWriteOptions::default())?;
+                let path = dir.join(format!("sphere.{}", self.format.extension()));
+                write_frame_mesh(&path, &sphere, &sphere.positions, self.format)?;
                 files.push(path);
             }
         }
@@ -128,9 +131,9 @@ impl SphereDemo {
             stats.recoveries = report.recoveries;
             stats.max_strain = report.max_strain;
             if let Some(dir) = &self.out_dir {
-                frame_mesh.positions.clone_from(&scene.cloth.state().x);
-                let path = frame_path(dir, "cloth", k, MeshFormat::Obj);
-                timed(&mut stats, Stage::Export, || write_obj_file(&path, &frame_mesh, ObjWriteOptions::default()))?;
+                let path = frame_path(dir, "cloth", k, self.format);
+                let x = &scene.cloth.state().x;
+                timed(&mut stats, Stage::Export, || write_frame_mesh(&path, &frame_mesh, x, self.format))?;
                 files.push(path);
             }
             table.push(&stats);
@@ -146,15 +149,18 @@ impl SphereDemo {
 pub struct TryOnDemo {
     /// Frames at 60 fps. Default 300 (5 s: the 1 s blend-in and one sway loop).
     pub frames: u32,
-    /// Where OBJ frames go (`body_*.obj`, `coarse_*.obj`); `None` writes nothing.
+    /// Where frames go (`body_*.obj`, `coarse0_*.obj`, `detail0_*.obj`, or `.ply`);
+    /// `None` writes nothing.
     pub out_dir: Option<PathBuf>,
+    /// The frames' file format. Default OBJ.
+    pub format: MeshFormat,
     /// Scene settings.
     pub params: crate::SceneParams,
 }
 
 impl Default for TryOnDemo {
     fn default() -> Self {
-        TryOnDemo { frames: 300, out_dir: None, params: crate::SceneParams::default() }
+        TryOnDemo { frames: 300, out_dir: None, format: MeshFormat::Obj, params: crate::SceneParams::default() }
     }
 }
 
@@ -196,9 +202,8 @@ impl TryOnDemo {
         for k in 0..self.frames {
             let mut stats = scene.step(1.0 / 60.0)?;
             if let Some(dir) = &self.out_dir {
-                let written = timed(&mut stats, Stage::Export, || {
-                    write_scene_frame(&scene, dir, k, true, true, MeshFormat::Obj)
-                })?;
+                let written =
+                    timed(&mut stats, Stage::Export, || write_scene_frame(&scene, dir, k, true, true, self.format))?;
                 files.extend(written);
             }
             table.push(&stats);
@@ -225,14 +230,8 @@ pub fn write_scene_frame(
     detail: bool,
     format: MeshFormat,
 ) -> Result<Vec<PathBuf>, nuno_mesh::MeshError> {
-    let write = |path: &Path, mesh: &PolyMesh, positions: &[nuno_mesh::Vec3]| match format {
-        MeshFormat::Obj => {
-            let mut m = mesh.clone();
-            m.positions.copy_from_slice(positions);
-            write_obj_file(path, &m, ObjWriteOptions::default())
-        }
-        MeshFormat::Ply => write_ply_file(path, positions, PlyFaces::Mesh(&mesh.faces), PlyWriteOptions::default()),
-    };
+    let write =
+        |path: &Path, mesh: &PolyMesh, positions: &[nuno_mesh::Vec3]| write_frame_mesh(path, mesh, positions, format);
     let mut files = Vec::new();
     files.push(frame_path(dir, "body", frame, format));
     write(&files[0], &scene.body().skin.rest, scene.body_positions())?;
@@ -249,6 +248,29 @@ pub fn write_scene_frame(
         }
     }
     Ok(files)
+}
+
+/// `mesh`'s faces at `positions` (one per vertex of `mesh`) as a `format` file. OBJ
+/// copies the mesh to keep its UV coordinates and groups; PLY writes from the slices.
+fn write_frame_mesh(
+    path: &Path,
+    mesh: &PolyMesh,
+    positions: &[nuno_mesh::Vec3],
+    format: MeshFormat,
+) -> Result<(), nuno_mesh::MeshError> {
+    if positions.len() != mesh.positions.len() {
+        let message = format!("{} positions for a mesh of {} vertices", positions.len(), mesh.positions.len());
+        let source = std::io::Error::new(std::io::ErrorKind::InvalidInput, message);
+        return Err(nuno_mesh::MeshError::Io { path: path.to_owned(), source });
+    }
+    match format {
+        MeshFormat::Obj => {
+            let mut m = mesh.clone();
+            m.positions.copy_from_slice(positions);
+            write_obj_file(path, &m, ObjWriteOptions::default())
+        }
+        MeshFormat::Ply => write_ply_file(path, positions, PlyFaces::Mesh(&mesh.faces), PlyWriteOptions::default()),
+    }
 }
 
 /// `dir/<stem>_00042.obj` (or `.ply`, after `format`).
