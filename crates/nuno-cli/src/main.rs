@@ -74,6 +74,11 @@ enum Command {
     },
 }
 
+/// `--format` of `demo`, `play` and `simulate`: obj or ply.
+fn format_arg(format: &str) -> anyhow::Result<nuno::mesh::MeshFormat> {
+    nuno::mesh::MeshFormat::parse(format).with_context(|| format!("--format {format:?}: use obj or ply"))
+}
+
 /// `--seconds` of `play` and `simulate`: the given value, or `clip_s` (the clip's
 /// length) without one. A negative or non-finite value is an error: `nan` would
 /// otherwise run no frames and report success.
@@ -103,9 +108,7 @@ fn main() -> anyhow::Result<()> {
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
     match Cli::parse().command {
         Command::Demo { out, format, frames, scene, particles } => {
-            let Some(format) = nuno::mesh::MeshFormat::parse(&format) else {
-                anyhow::bail!("--format {format:?}: use obj or ply");
-            };
+            let format = format_arg(&format)?;
             let out_dir = Some(out.clone());
             match scene.as_str() {
                 "sphere" => {

@@ -8,9 +8,7 @@ use nuno::body::bvh::Bvh;
 use nuno::body::motion::Playback;
 use nuno::body::retarget::{Method, RetargetOptions, Retargeter};
 use nuno::demo::frame_path;
-use nuno::mesh::obj::{ObjWriteOptions, write_obj_file};
-use nuno::mesh::ply::{PlyFaces, PlyWriteOptions, write_ply_file};
-use nuno::mesh::{MeshFormat, PolyMesh};
+use nuno::mesh::write_mesh;
 
 #[derive(clap::Args)]
 pub(crate) struct PlayArgs {
@@ -45,9 +43,7 @@ pub(crate) fn run(args: &PlayArgs) -> anyhow::Result<()> {
         "copy" => Method::CopyRotations,
         m => bail!("--method {m:?}: use `paper` or `copy`"),
     };
-    let Some(format) = MeshFormat::parse(&args.format) else {
-        bail!("--format {:?}: use obj or ply", args.format);
-    };
+    let format = crate::format_arg(&args.format)?;
     if !(args.fps > 0.0 && args.fps.is_finite()) {
         bail!("--fps {} must be > 0", args.fps);
     }
@@ -56,24 +52,13 @@ pub(crate) fn run(args: &PlayArgs) -> anyhow::Result<()> {
     let n = (seconds * args.fps).floor() as u64 + 1;
     let mut pose = body.skeleton.rest_pose();
     let mut poser = BodyPoser::default();
-    let mut mesh = PolyMesh::new(body.skin.rest.positions.clone(), body.skin.rest.faces.clone());
     let bar = crate::progress(n, "play");
     let start = std::time::Instant::now();
     for k in 0..n {
         retarget.pose_at(&clip, clip.motion_start_s() + k as f64 / args.fps, Playback::Clamp, &mut pose);
         poser.pose(&body, &pose);
         let path = frame_path(&args.out, "body", k as u32, format);
-        let normals = Some(poser.normals());
-        match format {
-            MeshFormat::Obj => {
-                mesh.positions.copy_from_slice(poser.positions());
-                write_obj_file(&path, &mesh, ObjWriteOptions { normals, ..Default::default() })?;
-            }
-            MeshFormat::Ply => {
-                let opts = PlyWriteOptions { normals, ..Default::default() };
-                write_ply_file(&path, poser.positions(), PlyFaces::Mesh(&mesh.faces), opts)?;
-            }
-        }
+        write_mesh(&path, &body.skin.rest, poser.positions(), Some(poser.normals()), format)?;
         bar.inc(1);
     }
     bar.finish_and_clear();

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use nuno::body::bvh::Bvh;
-use nuno::mesh::{LengthUnit, MeshFormat, PolyMesh, read_mesh};
+use nuno::mesh::{LengthUnit, PolyMesh, read_mesh};
 use nuno::proximity::FollowPolicy;
 use nuno::{BlowUpFallback, ForearmContact, GarmentSpec, MotionSource, RestFit, Scene, SceneParams, StageTable};
 
@@ -129,9 +129,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         "both" => (true, true),
         w => bail!("--write {w:?}: use coarse, detail or both"),
     };
-    let Some(format) = MeshFormat::parse(&args.format) else {
-        bail!("--format {:?}: use obj or ply", args.format);
-    };
+    let format = crate::format_arg(&args.format)?;
     if args.coarse_only && args.write == "detail" {
         bail!("--write detail needs the surface stage; drop --coarse-only");
     }

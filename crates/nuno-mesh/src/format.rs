@@ -2,9 +2,9 @@
 
 use std::path::Path;
 
-use crate::obj::{ObjReadOptions, read_obj};
-use crate::ply::{PlyReadOptions, read_ply};
-use crate::{LengthUnit, MeshError, PolyMesh};
+use crate::obj::{ObjReadOptions, ObjWriteOptions, read_obj, write_obj_file};
+use crate::ply::{PlyFaces, PlyReadOptions, PlyWriteOptions, read_ply, write_ply_file};
+use crate::{LengthUnit, MeshError, PolyMesh, Vec3};
 
 /// A mesh file format nuno reads and writes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -51,6 +51,35 @@ pub fn read_mesh(path: &Path, unit: LengthUnit) -> Result<PolyMesh, MeshError> {
     }
 }
 
+/// Writes `mesh`'s faces at `positions` (one per vertex, metres), with `normals` if
+/// given, as a `format` file in metres, creating parent folders: one frame of a moving
+/// mesh, without copying it. OBJ keeps the mesh's UVs and groups.
+pub fn write_mesh(
+    path: &Path,
+    mesh: &PolyMesh,
+    positions: &[Vec3],
+    normals: Option<&[Vec3]>,
+    format: MeshFormat,
+) -> Result<(), MeshError> {
+    if positions.len() != mesh.positions.len() {
+        let message = format!("{} positions for a mesh of {} vertices", positions.len(), mesh.positions.len());
+        let source = std::io::Error::new(std::io::ErrorKind::InvalidInput, message);
+        return Err(MeshError::Io { path: path.to_owned(), source });
+    }
+    match format {
+        MeshFormat::Obj => {
+            let opts = ObjWriteOptions { normals, positions: Some(positions), ..Default::default() };
+            write_obj_file(path, mesh, opts)
+        }
+        MeshFormat::Ply => write_ply_file(
+            path,
+            positions,
+            PlyFaces::Mesh(&mesh.faces),
+            PlyWriteOptions { normals, ..Default::default() },
+        ),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -62,5 +91,21 @@ mod tests {
         assert_eq!(MeshFormat::of_path(Path::new("skirt.stl")), None);
         let e = read_mesh(Path::new("skirt.stl"), LengthUnit::Metre).expect_err("fails");
         assert!(e.to_string().contains("skirt.stl: unknown mesh format"), "{e}");
+    }
+
+    #[test]
+    fn a_frame_is_written_at_its_own_positions_in_either_format() {
+        let mesh = crate::shapes::grid(2, 2, 0.2, 0.2, 0.0);
+        let moved: Vec<Vec3> = mesh.positions.iter().map(|p| p + Vec3::new(0.0, 0.5, 0.0)).collect();
+        let dir = std::env::temp_dir().join(format!("nuno-mesh-write-{}", std::process::id()));
+        for format in [MeshFormat::Obj, MeshFormat::Ply] {
+            let path = dir.join(format!("frame.{}", format.extension()));
+            write_mesh(&path, &mesh, &moved, None, format).expect("writes");
+            let back = read_mesh(&path, LengthUnit::Metre).expect("reads");
+            assert_eq!((back.positions, back.faces), (moved.clone(), mesh.faces.clone()), "{format:?}");
+            let e = write_mesh(&path, &mesh, &moved[1..], None, format).expect_err("one position short");
+            assert!(e.to_string().contains("8 positions for a mesh of 9 vertices"), "{e}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

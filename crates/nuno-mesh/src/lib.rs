@@ -62,7 +62,7 @@ mod topology;
 mod units;
 
 pub use error::MeshError;
-pub use format::{MeshFormat, read_mesh};
+pub use format::{MeshFormat, read_mesh, write_mesh};
 pub use mesh::{Face, PolyMesh, vertex_normals_into};
 pub use topology::{Adjacency, NO_FACE, Topology};
 pub use units::LengthUnit;
@@ -72,6 +72,19 @@ pub use units::LengthUnit;
 /// read as valid blew the cloth up with no word about the file), and in f32 a vertex
 /// there is already a millimetre coarse.
 pub const MAX_COORDINATE_M: f32 = 1.0e4;
+
+/// A file's vertex coordinates `c`, in a unit of `scale` metres, as a reader takes them:
+/// finite and within [`MAX_COORDINATE_M`]; otherwise what is wrong, for the reader's
+/// error (which names the line or the vertex).
+pub(crate) fn check_file_vertex(c: [f32; 3], scale: f32) -> Result<(), String> {
+    if !c.iter().all(|x| x.is_finite()) {
+        return Err(format!("non-finite vertex coordinate {c:?}"));
+    }
+    if c.iter().any(|x| (x * scale).abs() > MAX_COORDINATE_M) {
+        return Err(format!("vertex coordinate {c:?} lies over {} km from the origin", MAX_COORDINATE_M / 1000.0));
+    }
+    Ok(())
+}
 
 /// The 3-vector used throughout nuno (metres for positions).
 pub type Vec3 = nalgebra::Vector3<f32>;

@@ -63,13 +63,7 @@ pub fn parse_obj(text: &str, source: &Path, opts: ObjReadOptions) -> Result<(Pol
         match tag {
             "v" => {
                 let c: [f32; 3] = numbers(&mut it, ["vertex", "coordinates", "coordinate"]).map_err(|m| err(ln, m))?;
-                if !c.iter().all(|x| x.is_finite()) {
-                    return Err(err(ln, format!("non-finite vertex coordinate {c:?}")));
-                }
-                if c.iter().any(|x| (x * scale).abs() > crate::MAX_COORDINATE_M) {
-                    let km = crate::MAX_COORDINATE_M / 1000.0;
-                    return Err(err(ln, format!("vertex coordinate {c:?} lies over {km} km from the origin")));
-                }
+                crate::check_file_vertex(c, scale).map_err(|m| err(ln, m))?;
                 mesh.positions.push(Vec3::new(c[0], c[1], c[2]) * scale);
             }
             "vt" => {
@@ -225,6 +219,9 @@ pub struct ObjWriteOptions<'a> {
     pub unit: LengthUnit,
     /// Per-vertex normals to write as `vn` (one per vertex), if any.
     pub normals: Option<&'a [Vec3]>,
+    /// Positions to write instead of the mesh's (one per vertex; metres), if any: a
+    /// frame of a moving mesh, written with the mesh's faces, UVs and groups and no copy.
+    pub positions: Option<&'a [Vec3]>,
 }
 
 /// Writes a mesh as OBJ (quads stay quads; UVs and groups are kept).
@@ -232,13 +229,21 @@ pub struct ObjWriteOptions<'a> {
 /// Numbers are written as the shortest text that reads back to the same `f32` (as
 /// `{}` would, faster: the detail surfaces of a try-on are written every frame), so a
 /// mesh read back is the mesh written, in the unit written.
+///
+/// An `InvalidInput` error, and nothing written, where
+/// [`ObjWriteOptions::positions`] are not one per vertex.
 pub fn write_obj(out: &mut impl Write, mesh: &PolyMesh, opts: ObjWriteOptions<'_>) -> std::io::Result<()> {
     let s = 1.0 / opts.unit.metres_per_unit();
+    let positions = opts.positions.unwrap_or(&mesh.positions);
+    if positions.len() != mesh.positions.len() {
+        let message = format!("{} positions for a mesh of {} vertices", positions.len(), mesh.positions.len());
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, message));
+    }
     // About 30 bytes a vertex line, 30 a face line: the text is built, then written once.
     let mut w =
         ObjText { text: Vec::with_capacity(40 * (mesh.positions.len() + mesh.faces.len())), ..Default::default() };
     w.text.extend_from_slice(b"# written by nuno-mesh\n");
-    for p in &mesh.positions {
+    for p in positions {
         w.line(b"v", &[p.x * s, p.y * s, p.z * s]);
     }
     for t in &mesh.uvs {

@@ -95,13 +95,7 @@ pub fn parse_ply(bytes: &[u8], source: &Path, opts: PlyReadOptions) -> Result<(P
                         *slot = values.property(prop).map_err(|m| err(at(k), m))?;
                     }
                     let c = [row[x], row[y], row[z]].map(|v| v as f32);
-                    if !c.iter().all(|v| v.is_finite()) {
-                        return Err(err(at(k), format!("non-finite vertex coordinate {c:?}")));
-                    }
-                    if c.iter().any(|v| (v * scale).abs() > crate::MAX_COORDINATE_M) {
-                        let km = crate::MAX_COORDINATE_M / 1000.0;
-                        return Err(err(at(k), format!("vertex coordinate {c:?} lies over {km} km from the origin")));
-                    }
+                    crate::check_file_vertex(c, scale).map_err(|m| err(at(k), m))?;
                     mesh.positions.push(Vec3::new(c[0], c[1], c[2]) * scale);
                     if let Some([a, b, c]) = normal {
                         let n = Vec3::new(row[a] as f32, row[b] as f32, row[c] as f32);

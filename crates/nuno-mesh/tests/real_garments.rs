@@ -106,7 +106,7 @@ fn garment_round_trips_through_obj() {
     nuno_mesh::obj::write_obj(
         &mut buf,
         &mesh,
-        nuno_mesh::obj::ObjWriteOptions { unit: LengthUnit::Decimetre, normals: None },
+        nuno_mesh::obj::ObjWriteOptions { unit: LengthUnit::Decimetre, ..Default::default() },
     )
     .expect("write to memory");
     let text = String::from_utf8(buf).expect("utf8");
@@ -129,7 +129,7 @@ fn garment_round_trips_exactly_in_metres() {
     mesh.positions[1] = Vec3::new(1234.5679, f32::MIN_POSITIVE, -0.1);
     let normals: Vec<Vec3> = mesh.positions.iter().map(|p| p.normalize()).collect();
     let mut buf = Vec::new();
-    let opts = nuno_mesh::obj::ObjWriteOptions { unit: LengthUnit::Metre, normals: Some(&normals) };
+    let opts = nuno_mesh::obj::ObjWriteOptions { unit: LengthUnit::Metre, normals: Some(&normals), positions: None };
     nuno_mesh::obj::write_obj(&mut buf, &mesh, opts).expect("write to memory");
     let text = String::from_utf8(buf).expect("utf8");
     let (back, report) =

@@ -639,13 +639,9 @@ impl Penetration {
                 ans = probe_at(p + h * n, &mut hint);
             }
             stats.second_opinions_outside += second_opinions;
-            if ans.signed_distance < margin
-                && let Some(other) = probe.second_opinion(p + h * n)
-                && other.signed_distance.abs() < ans.signed_distance.abs()
-            {
-                stats.second_opinions += 1;
-                ans = other;
-            }
+            let decided;
+            (ans, decided) = before_push(probe, p + h * n, ans, margin);
+            stats.second_opinions += usize::from(decided);
             let mut offset =
                 if ans.signed_distance < margin { (margin - ans.signed_distance) * ans.normal } else { Vec3::zeros() };
             for _ in 0..params.push_checks {
@@ -655,13 +651,8 @@ impl Penetration {
                 // Where the push put it (a push lands at the margin, to rounding).
                 let q = p + h * n + offset;
                 let start = hint.vertex;
-                let mut again = probe.probe(q, &mut hint, start);
-                if again.signed_distance < margin - PUSHED_TO_MARGIN_M
-                    && let Some(other) = probe.second_opinion(q)
-                    && other.signed_distance.abs() < again.signed_distance.abs()
-                {
-                    again = other;
-                }
+                let again = probe.probe(q, &mut hint, start);
+                let (again, _) = before_push(probe, q, again, margin - PUSHED_TO_MARGIN_M);
                 if again.signed_distance >= margin - PUSHED_TO_MARGIN_M {
                     break;
                 }
@@ -795,6 +786,19 @@ fn raise(
         }
     }
     (first.signed_distance, best_h, best > -1e-3)
+}
+
+/// `ans` (a probe's answer for `p`), or, where it is nearer than `within` and about to
+/// push `p` out, [`BodyProbe::second_opinion`]'s answer where that is nearer; and
+/// whether the second opinion decided.
+fn before_push(probe: &mut dyn BodyProbe, p: Vec3, ans: ProbeAnswer, within: f32) -> (ProbeAnswer, bool) {
+    if ans.signed_distance < within
+        && let Some(other) = probe.second_opinion(p)
+        && other.signed_distance.abs() < ans.signed_distance.abs()
+    {
+        return (other, true);
+    }
+    (ans, false)
 }
 
 /// How far short of the margin a pushed point may read and count as pushed out (m):

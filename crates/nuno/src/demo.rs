@@ -5,9 +5,7 @@ use std::time::Instant;
 
 use nuno_coarse::scenes::{self, SceneConfig, SceneHook, SceneKind};
 use nuno_coarse::{Contact, Material, SimParams, State, StepHook};
-use nuno_mesh::obj::{ObjWriteOptions, write_obj_file};
-use nuno_mesh::ply::{PlyFaces, PlyWriteOptions, write_ply_file};
-use nuno_mesh::{MeshFormat, PolyMesh};
+use nuno_mesh::{MeshFormat, write_mesh};
 
 use crate::{FrameStats, Stage, StageTable, timed};
 
@@ -111,12 +109,11 @@ impl SphereDemo {
         let mut scene = scenes::build(&config, &self.material, &self.params)?;
         let mut table = StageTable::default();
         let mut files = Vec::new();
-        let frame_mesh: PolyMesh = scene.mesh.clone();
         if let Some(dir) = &self.out_dir {
             let sphere = scene.hook.sphere.map(|s| nuno_mesh::shapes::uv_sphere(s.center, s.radius_m, 32, 16));
             if let Some(sphere) = sphere {
                 let path = dir.join(format!("sphere.{}", self.format.extension()));
-                write_frame_mesh(&path, &sphere, &sphere.positions, self.format)?;
+                write_mesh(&path, &sphere, &sphere.positions, None, self.format)?;
                 files.push(path);
             }
         }
@@ -132,8 +129,8 @@ impl SphereDemo {
             stats.max_strain = report.max_strain;
             if let Some(dir) = &self.out_dir {
                 let path = frame_path(dir, "cloth", k, self.format);
-                let x = &scene.cloth.state().x;
-                timed(&mut stats, Stage::Export, || write_frame_mesh(&path, &frame_mesh, x, self.format))?;
+                let (mesh, x) = (&scene.mesh, &scene.cloth.state().x);
+                timed(&mut stats, Stage::Export, || write_mesh(&path, mesh, x, None, self.format))?;
                 files.push(path);
             }
             table.push(&stats);
@@ -218,8 +215,8 @@ impl TryOnDemo {
 /// with shading normals (`detailN_…`, if `detail` and the garment has one). Returns the
 /// paths written.
 ///
-/// PLY is written from the scene's own buffers; OBJ copies each mesh first (it keeps
-/// the body's and the cage's UV coordinates and groups). The try-on of pants and
+/// Each file is written from the scene's own buffers ([`nuno_mesh::write_mesh`]; OBJ
+/// keeps the body's and the cage's UV coordinates and groups). The try-on of pants and
 /// blouse (CMU 02_01, every mesh of every frame) writes a frame in 2.6–3.4 ms as PLY
 /// and 13.8–15.0 ms as OBJ (two runs each, alternately), in 0.38 of the bytes.
 pub fn write_scene_frame(
@@ -230,15 +227,13 @@ pub fn write_scene_frame(
     detail: bool,
     format: MeshFormat,
 ) -> Result<Vec<PathBuf>, nuno_mesh::MeshError> {
-    let write =
-        |path: &Path, mesh: &PolyMesh, positions: &[nuno_mesh::Vec3]| write_frame_mesh(path, mesh, positions, format);
     let mut files = Vec::new();
     files.push(frame_path(dir, "body", frame, format));
-    write(&files[0], &scene.body().skin.rest, scene.body_positions())?;
+    write_mesh(&files[0], &scene.body().skin.rest, scene.body_positions(), None, format)?;
     for (gi, g) in scene.garments().iter().enumerate() {
         if coarse {
             let p = frame_path(dir, &format!("coarse{gi}"), frame, format);
-            write(&p, &g.cage.mesh, g.positions())?;
+            write_mesh(&p, &g.cage.mesh, g.positions(), None, format)?;
             files.push(p);
         }
         if let (true, Some(ds)) = (detail, g.detail_surface()) {
@@ -248,29 +243,6 @@ pub fn write_scene_frame(
         }
     }
     Ok(files)
-}
-
-/// `mesh`'s faces at `positions` (one per vertex of `mesh`) as a `format` file. OBJ
-/// copies the mesh to keep its UV coordinates and groups; PLY writes from the slices.
-fn write_frame_mesh(
-    path: &Path,
-    mesh: &PolyMesh,
-    positions: &[nuno_mesh::Vec3],
-    format: MeshFormat,
-) -> Result<(), nuno_mesh::MeshError> {
-    if positions.len() != mesh.positions.len() {
-        let message = format!("{} positions for a mesh of {} vertices", positions.len(), mesh.positions.len());
-        let source = std::io::Error::new(std::io::ErrorKind::InvalidInput, message);
-        return Err(nuno_mesh::MeshError::Io { path: path.to_owned(), source });
-    }
-    match format {
-        MeshFormat::Obj => {
-            let mut m = mesh.clone();
-            m.positions.copy_from_slice(positions);
-            write_obj_file(path, &m, ObjWriteOptions::default())
-        }
-        MeshFormat::Ply => write_ply_file(path, positions, PlyFaces::Mesh(&mesh.faces), PlyWriteOptions::default()),
-    }
 }
 
 /// `dir/<stem>_00042.obj` (or `.ply`, after `format`).

@@ -4,7 +4,6 @@
 //! `nuno-refine` and `nuno-wrinkle` to the coarse model and the body proximity.
 
 use nuno_coarse::ClothModel;
-use nuno_mesh::ply::{PlyFaces, PlyWriteOptions, write_ply_file};
 use nuno_mesh::{Face, MeshFormat, PolyMesh, Vec3};
 use nuno_proximity::{
     BodyMotion, BodySurface, BodyView, Contact, HiddenSkin, InsideTest, PartLabels, TRACKED_WALK_STEPS, VertexGrid,
@@ -338,6 +337,9 @@ pub struct GarmentSurface {
     probe_tables: ProbeTables,
     stress: Vec<[f32; 6]>,
     last: SurfaceReport,
+    /// The detail surface's faces (fixed) over its rest positions: each frame is
+    /// written with them at the frame's positions ([`GarmentSurface::write`]).
+    faces: PolyMesh,
 }
 
 impl GarmentSurface {
@@ -357,7 +359,9 @@ impl GarmentSurface {
         let mut pn = PnSurface::default();
         tess.evaluate(&coarse_rest.positions, &coarse_normals, &mut pn).map_err(refine_err)?;
         let wrinkles = Wrinkles::new(&tess, &pn).map_err(refine_err)?;
+        let faces = PolyMesh::new(pn.positions.clone(), tess.indices().iter().map(|&t| Face::Tri(t)).collect());
         Ok(GarmentSurface {
+            faces,
             penetration: Penetration::new(&tess),
             wrinkles,
             params,
@@ -517,22 +521,13 @@ impl GarmentSurface {
 
     /// This frame's detail surface as a triangle mesh (allocates; for export).
     pub fn detail_mesh(&self) -> PolyMesh {
-        PolyMesh::new(self.positions().to_vec(), self.indices().iter().map(|&t| Face::Tri(t)).collect())
+        PolyMesh { positions: self.positions().to_vec(), ..self.faces.clone() }
     }
 
     /// Writes this frame's detail surface, with its shading normals, as OBJ or as
-    /// binary PLY (written from the surface's own buffers, no mesh copy).
+    /// binary PLY, from the surface's own buffers (no mesh copy).
     pub fn write(&self, path: &std::path::Path, format: MeshFormat) -> Result<(), nuno_mesh::MeshError> {
-        match format {
-            MeshFormat::Obj => {
-                let opts = nuno_mesh::obj::ObjWriteOptions { normals: Some(self.normals()), ..Default::default() };
-                nuno_mesh::obj::write_obj_file(path, &self.detail_mesh(), opts)
-            }
-            MeshFormat::Ply => {
-                let opts = PlyWriteOptions { normals: Some(self.normals()), ..Default::default() };
-                write_ply_file(path, self.positions(), PlyFaces::Triangles(self.indices()), opts)
-            }
-        }
+        nuno_mesh::write_mesh(path, &self.faces, self.positions(), Some(self.normals()), format)
     }
 }
 
