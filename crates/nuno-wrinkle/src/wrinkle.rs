@@ -259,6 +259,41 @@ pub struct Wrinkles {
     /// skipping).
     full_length_passes: bool,
     guard: FoldGuard,
+    /// The interior grid lines of every triangle, fixed with the tessellation.
+    lines: GridLines,
+    /// Per detail edge: its squared length on this frame's PN base surface (m²).
+    base_len2: Vec<f32>,
+}
+
+/// The lines of constant `i`, `j` and `i + j` through each triangle's interior grid
+/// points, between two edge vertices (M9.1 interpolates along them), as detail indices,
+/// line after line.
+#[derive(Clone, Debug)]
+struct GridLines {
+    nodes: Vec<u32>,
+    /// Where each line starts in `nodes`, and one past the last line's end.
+    starts: Vec<u32>,
+}
+
+impl GridLines {
+    fn new(tess: &Tessellation) -> GridLines {
+        let n = tess.segments();
+        let (mut nodes, mut starts) = (Vec::new(), vec![0u32]);
+        for t in 0..tess.triangles().len() {
+            for fixed in 1..n.saturating_sub(1) {
+                let m = n - fixed;
+                for family in 0..3 {
+                    nodes.extend((0..=m).map(|q| match family {
+                        0 => tess.grid_vertex(t, q, fixed),
+                        1 => tess.grid_vertex(t, fixed, q),
+                        _ => tess.grid_vertex(t, m - q, q),
+                    }));
+                    starts.push(nodes.len() as u32);
+                }
+            }
+        }
+        GridLines { nodes, starts }
+    }
 }
 
 /// The largest height step eq. 11 may propose in one frame (m): 1 m, far beyond any
@@ -279,10 +314,10 @@ fn axpy(out: &mut [f32; 6], a: f32, s: &[f32; 6]) {
     }
 }
 
-/// Transmission rate at the middle of three points (eq. 4), clamped to [0, 1].
-fn transmission(a: Vec3, k: Vec3, b: Vec3) -> f32 {
-    let (u, v) = (k - a, b - k);
-    let l = u.norm() * v.norm();
+/// Transmission rate at the node between two segments of a line, each given as its
+/// vector and length (eq. 4), clamped to [0, 1].
+fn transmission((u, lu): (Vec3, f32), (v, lv): (Vec3, f32)) -> f32 {
+    let l = lu * lv;
     if l > 0.0 { (u.dot(&v) / l).clamp(0.0, 1.0) } else { 1.0 }
 }
 
@@ -290,9 +325,16 @@ fn transmission(a: Vec3, k: Vec3, b: Vec3) -> f32 {
 /// transmission products from each end (M9.1), into `out[1..m]`.
 fn along_line(nodes: &[u32], p: &[Vec3], sa: [f32; 6], sb: [f32; 6], out: &mut [[f32; 6]; 34]) {
     let m = nodes.len() - 1;
+    // Each segment serves the transmission at both its ends: its vector and length are
+    // taken once (the same values `transmission` would take twice).
+    let mut seg = [(Vec3::zeros(), 0.0f32); 33];
+    for k in 0..m {
+        let d = p[nodes[k + 1] as usize] - p[nodes[k] as usize];
+        seg[k] = (d, d.norm());
+    }
     let mut c = [1.0f32; 34];
     for k in 1..m {
-        c[k] = transmission(p[nodes[k - 1] as usize], p[nodes[k] as usize], p[nodes[k + 1] as usize]);
+        c[k] = transmission(seg[k - 1], seg[k]);
     }
     // Backward products T_b[k] = Π_{q=k}^{m-1} c_q, built from the far end.
     let mut tb = [1.0f32; 34];
@@ -343,6 +385,8 @@ impl Wrinkles {
             changed_at: vec![0; tess.n_detail()],
             full_length_passes: false,
             guard: FoldGuard::new(tess),
+            lines: GridLines::new(tess),
+            base_len2: vec![0.0; tess.detail_edges().len()],
             edge_faces,
             h: vec![0.0; nd],
             positions: rest.positions.clone(),
@@ -452,42 +496,29 @@ impl Wrinkles {
                 self.stress[self.chain[k] as usize] = acc[k];
             }
         }
-        let n = tess.segments();
-        let interior_start = tess.n_coarse() + tess.edges().len() * (n as usize - 1);
+        let interior_start = tess.n_coarse() + tess.edges().len() * (tess.segments() as usize - 1);
         for s in &mut self.stress[interior_start..] {
             *s = [0.0; 6];
         }
-        // Interior vertices: the mean over the three grid lines through them (lines of
-        // constant i, j and i + j, between two edge vertices).
-        let mut line = [0u32; 34];
-        for t in 0..tess.triangles().len() {
-            for fixed in 1..n.saturating_sub(1) {
-                let m = n - fixed;
-                for family in 0..3 {
-                    for q in 0..=m {
-                        line[q as usize] = match family {
-                            0 => tess.grid_vertex(t, q, fixed),
-                            1 => tess.grid_vertex(t, fixed, q),
-                            _ => tess.grid_vertex(t, m - q, q),
-                        };
-                    }
-                    let nodes = &line[..=m as usize];
-                    let (sa, sb) = (self.stress[nodes[0] as usize], self.stress[nodes[m as usize] as usize]);
-                    along_line(nodes, ps, sa, sb, &mut acc);
-                    for k in 1..m as usize {
-                        axpy(&mut self.stress[nodes[k] as usize], 1.0 / 3.0, &acc[k]);
-                    }
-                }
+        // Interior vertices: the mean over the three grid lines through them.
+        for w in self.lines.starts.windows(2) {
+            let nodes = &self.lines.nodes[w[0] as usize..w[1] as usize];
+            let m = nodes.len() - 1;
+            let (sa, sb) = (self.stress[nodes[0] as usize], self.stress[nodes[m] as usize]);
+            along_line(nodes, ps, sa, sb, &mut acc);
+            for k in 1..m {
+                axpy(&mut self.stress[nodes[k] as usize], 1.0 / 3.0, &acc[k]);
             }
         }
 
         // M9.2: vertical force per detail vertex (eqs. 6–7), summed edge by edge: each
         // edge's length serves both ends (the form is even in the direction).
         self.vf.fill(0.0);
-        for &[a, b] in tess.detail_edges() {
+        for (&[a, b], base2) in tess.detail_edges().iter().zip(&mut self.base_len2) {
             let (a, b) = (a as usize, b as usize);
             let r = ps[a] - ps[b];
-            let len = r.norm();
+            *base2 = r.norm_squared();
+            let len = base2.sqrt();
             if len > 0.0 {
                 // ef_j · d̂ = ℓ d̂ᵀ σ_j d̂ = (r ᵀ σ_j r) / ℓ.
                 self.vf[a] += quadratic_form(&self.stress[b], r) / len;
@@ -622,6 +653,7 @@ impl Wrinkles {
         let floor_of = |d: usize| if floor.is_empty() { 0.0 } else { floor[d] };
         for (d, h) in self.h.iter_mut().enumerate() {
             *h = h.max(0.0).max(floor_of(d));
+            self.positions[d] = ps[d] + *h * pn[d];
         }
         // An edge looked at in the last pass without a change, whose ends have not
         // changed since, would come out the same again: later passes skip it. On
@@ -646,10 +678,11 @@ impl Wrinkles {
                     // Both on the base surface: the limit is at least the base length.
                     continue;
                 }
-                let (pa, pb) = (displaced(a, &self.h), displaced(b, &self.h));
                 // Squared lengths: most edges fit (three in four on the long skirt), and
-                // those need no square root.
-                let base2 = (ps[a] - ps[b]).norm_squared();
+                // those need no square root. `positions` holds the displaced surface
+                // while the passes change heights.
+                let (pa, pb) = (self.positions[a], self.positions[b]);
+                let base2 = self.base_len2[e];
                 let (rest, over) = (self.rest_detail[e], 1.0 + params.stretch_allowance);
                 let limit2 = if params.allowance_over_base {
                     (rest * rest).max(base2) * (over * over)
@@ -669,7 +702,7 @@ impl Wrinkles {
                 // is below a neighbour with less force, and the compressed-strip scene
                 // stayed 15% short.
                 let (hi, lo) = if self.h[a] >= self.h[b] { (a, b) } else { (b, a) };
-                let other = displaced(lo, &self.h);
+                let other = self.positions[lo];
                 let r = ps[hi] - other;
                 let an = r.dot(&pn[hi]);
                 let disc = an * an - r.norm_squared() + limit * limit;
@@ -692,6 +725,8 @@ impl Wrinkles {
                 let up = up + (down - (self.h[hi] - new_hi));
                 self.h[hi] = new_hi;
                 self.h[lo] += up;
+                self.positions[hi] = displaced(hi, &self.h);
+                self.positions[lo] = displaced(lo, &self.h);
                 self.changed_at[hi] = visit;
                 self.changed_at[lo] = visit;
             }
