@@ -5,7 +5,8 @@
 //! inside the body parts the garment collides with; every frame: no NaN, the largest
 //! wrinkle height, the surface length along compressed coarse edges against the
 //! cloth's rest length, and flicker (mean change of the shading normal, in degrees,
-//! where the coarse cloth is still). Figures go to
+//! where the coarse cloth is still, and where it moves rigidly with that motion taken
+//! out). Figures go to
 //! `target/test-output/surface_real/report.txt` and docs/surface.md. The depth and
 //! length assertions hold today's figures with slack (`NUNO_MEASURE_ONLY=1` prints
 //! without asserting them); NaN and unbounded heights always fail.
@@ -32,6 +33,10 @@ struct Outcome {
     compressed_edges: usize,
     compressed_within_5pct: usize,
     flicker_deg: (f64, usize),
+    /// The same where a coarse triangle moved rigidly with its corners' neighbours (each
+    /// within 1 mm of its place under the triangle's rotation and translation), the
+    /// rotation taken out of the normals: summed degrees, samples.
+    rigid_flicker_deg: (f64, usize),
     tested_fraction: (usize, usize),
     /// Detail triangles folded over their PN base, summed over frames, and the most in
     /// one frame.
@@ -56,12 +61,22 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
     let mut o = Outcome { frames, ..Default::default() };
     let mut last_normals: Vec<Vec3> = Vec::new();
     let mut last_coarse: Vec<Vec3> = Vec::new();
+    // The coarse vertices next to each coarse vertex: a patch's PN normals depend on
+    // its corners' neighbours, so a region is rigid only with them.
+    let mut coarse_ring: Vec<Vec<u32>> = Vec::new();
     for f in 0..frames {
         scene.step(1.0 / 60.0).unwrap_or_else(|e| panic!("{clip} {garment} frame {f}: {e}"));
         let gm = &scene.garments()[0];
         let ds = gm.detail_surface().expect("surface on by default");
         let tess = ds.tessellation();
         o.detail_vertices = tess.n_detail();
+        if coarse_ring.is_empty() {
+            coarse_ring = vec![Vec::new(); tess.n_coarse()];
+            for &[a, b] in tess.edges() {
+                coarse_ring[a as usize].push(b);
+                coarse_ring[b as usize].push(a);
+            }
+        }
         assert!(
             ds.positions().iter().chain(ds.normals()).all(|p| p.iter().all(|c| c.is_finite())),
             "{clip} {garment} frame {f}: non-finite detail surface"
@@ -94,6 +109,20 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
                 }
             }
         }
+        if !last_normals.is_empty() {
+            for (t, tri) in tess.triangles().iter().enumerate() {
+                let [a, b, c] = tri.map(|v| v as usize);
+                let ring = tri.iter().flat_map(|&v| &coarse_ring[v as usize]).map(|&v| v as usize);
+                let Some(r) = rigid_motion([a, b, c], ring, &last_coarse, &x) else {
+                    continue;
+                };
+                for &d in tess.triangle_grid(t) {
+                    let (n0, n1) = (r.apply(last_normals[d as usize]), ds.normals()[d as usize]);
+                    o.rigid_flicker_deg.0 += f64::from(n0.dot(&n1).clamp(-1.0, 1.0).acos().to_degrees());
+                    o.rigid_flicker_deg.1 += 1;
+                }
+            }
+        }
         last_normals = ds.normals().to_vec();
         last_coarse = x;
         if f % 2 == 1 {
@@ -108,6 +137,44 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         }
     }
     o
+}
+
+/// The rotation that carries coarse triangle `tri` from `before` to `now` with its
+/// shape kept, and the vertices of `ring` with it (each within 1 mm of where that
+/// rotation and the triangle centroids' translation put it), as the triangle's
+/// orthonormal frames; `None` for a degenerate triangle or a region that deformed.
+fn rigid_motion(tri: [usize; 3], ring: impl Iterator<Item = usize>, before: &[Vec3], now: &[Vec3]) -> Option<Rotation> {
+    let frame = |p: &[Vec3]| {
+        let [a, b, c] = tri.map(|v| p[v]);
+        let e1 = (b - a).try_normalize(1e-9)?;
+        let n = (b - a).cross(&(c - a)).try_normalize(1e-12)?;
+        Some([e1, n.cross(&e1), n])
+    };
+    let r = Rotation { from: frame(before)?, to: frame(now)? };
+    let centroid = |p: &[Vec3]| tri.iter().map(|&v| p[v]).sum::<Vec3>() / 3.0;
+    let (c0, c1) = (centroid(before), centroid(now));
+    tri.into_iter().chain(ring).all(|v| (r.apply(before[v] - c0) + c1 - now[v]).norm() < 1e-3).then_some(r)
+}
+
+/// A rotation given by an orthonormal frame and its image.
+struct Rotation {
+    from: [Vec3; 3],
+    to: [Vec3; 3],
+}
+
+impl Rotation {
+    fn apply(&self, v: Vec3) -> Vec3 {
+        (0..3).map(|k| self.to[k] * self.from[k].dot(&v)).sum()
+    }
+}
+
+/// Mean degrees over samples, or why there are none.
+fn flicker_text((sum, n): (f64, usize), region: &str) -> String {
+    if n == 0 {
+        format!("n/a (no coarse triangle {region} for a frame)")
+    } else {
+        format!("{:.3} deg mean normal change over {n} samples", sum / n as f64)
+    }
 }
 
 #[test]
@@ -185,7 +252,7 @@ fn detail_surfaces_on_real_motion() {
     for &(clip, garment, seconds, depth_bound, share_bound, length_bound, fold_bound) in cases {
         let o = run(clip, garment, seconds);
         let line = format!(
-            "{clip} {garment}: {} frames, {} detail vertices; deepest detail vertex {:.1} mm ({} checked frames deeper than 2 mm, {:.3}% of checked vertices; coarse particles {:.1} mm); max height {:.1} mm; {:.1}% of {} compressed coarse-edge samples (PN arc ≥ 3% short) within 5% of rest length; flicker {} in still regions; {:.1}% of detail vertices probed per frame; {:.1} detail triangles folded per frame (at most {}; the fold guard lowered {:.1} per frame); {:.1} detail vertices pushed out per frame ({:.1} pushes decided by the second opinion)",
+            "{clip} {garment}: {} frames, {} detail vertices; deepest detail vertex {:.1} mm ({} checked frames deeper than 2 mm, {:.3}% of checked vertices; coarse particles {:.1} mm); max height {:.1} mm; {:.1}% of {} compressed coarse-edge samples (PN arc ≥ 3% short) within 5% of rest length; flicker {} in still regions, {} where the coarse cloth moves rigidly; {:.1}% of detail vertices probed per frame; {:.1} detail triangles folded per frame (at most {}; the fold guard lowered {:.1} per frame); {:.1} detail vertices pushed out per frame ({:.1} pushes decided by the second opinion)",
             o.frames,
             o.detail_vertices,
             o.worst_depth_mm,
@@ -195,15 +262,8 @@ fn detail_surfaces_on_real_motion() {
             o.max_height_mm,
             100.0 * o.compressed_within_5pct as f64 / o.compressed_edges.max(1) as f64,
             o.compressed_edges,
-            if o.flicker_deg.1 == 0 {
-                "n/a (no coarse triangle still for a frame)".to_string()
-            } else {
-                format!(
-                    "{:.3} deg mean normal change over {} samples",
-                    o.flicker_deg.0 / o.flicker_deg.1 as f64,
-                    o.flicker_deg.1
-                )
-            },
+            flicker_text(o.flicker_deg, "still"),
+            flicker_text(o.rigid_flicker_deg, "moving rigidly"),
             100.0 * o.tested_fraction.0 as f64 / o.tested_fraction.1.max(1) as f64,
             o.folded.0 as f64 / o.frames as f64,
             o.folded.1,
@@ -222,6 +282,9 @@ fn detail_surfaces_on_real_motion() {
             assert!(share <= share_bound, "more detail vertices inside: {line}");
             assert!(within > length_bound, "length preservation regressed: {line}");
             assert!(o.folded.0 as f64 / o.frames as f64 <= fold_bound, "more folded triangles: {line}");
+            // 0.25–0.77° today (the walking skirt, the dancing blouse).
+            let flicker = o.rigid_flicker_deg.0 / o.rigid_flicker_deg.1.max(1) as f64;
+            assert!(flicker <= 1.0, "more flicker where the cloth moves rigidly: {line}");
         }
     }
     std::fs::write(dir.join("report.txt"), report).expect("writable");
