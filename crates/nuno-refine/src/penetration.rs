@@ -661,11 +661,11 @@ impl Penetration {
             }
             self.hints[d] = hint;
             if offset == Vec3::zeros() {
-                // (Not where two body parts meet: see `Trust::own_part`.)
-                let own_part = !across && patch.is_none_or(|tri| probe.one_part(hint.vertex, probe.seed(tri[0])));
-                let checked = own_part && corners.is_some() && params.second_opinion_on_tall_wrinkles;
+                let seed = patch.map(|tri| probe.seed(tri[0]));
+                let mut trust = Trust::found(probe, hint.vertex, seed, across);
+                trust.checked = trust.own_part && corners.is_some() && params.second_opinion_on_tall_wrinkles;
                 let now = self.clock();
-                self.final_bound.set(d, ans.signed_distance, p + h * n, now, Trust { own_part, checked });
+                self.final_bound.set(d, ans.signed_distance, p + h * n, now, trust);
             } else {
                 self.final_bound.forget(d);
             }
@@ -717,9 +717,9 @@ impl Penetration {
         }
         self.floor[d] = h;
         self.tested[d] = dist;
-        // Found on the patch's own part, the patch not across two (one seed).
-        let own_part = seeds[1] == NO_SEED && seeds[2] == NO_SEED && probe.one_part(self.hints[d].vertex, seeds[0]);
-        let trust = Trust { own_part, checked: false };
+        // Probed from one seed: the patch is not across two parts.
+        let across = seeds[1] != NO_SEED || seeds[2] != NO_SEED;
+        let trust = Trust::found(probe, self.hints[d].vertex, Some(seeds[0]), across);
         self.base_bound.set(d, dist, surface.positions[d], self.clock(), trust);
         dist
     }
@@ -855,6 +855,15 @@ struct Trust {
     /// [`BodyProbe::second_opinion`], not a single walk's, which can end at a local
     /// minimum too far ([`PROBE_SLACK_M`]).
     checked: bool,
+}
+
+impl Trust {
+    /// The trust in a distance a probe found ending at body vertex `found`, for a
+    /// vertex whose patch is seeded at `seed` (`None`: no patch) and lies across two
+    /// body parts or not; not yet checked.
+    fn found(probe: &dyn BodyProbe, found: u32, seed: Option<u32>, across: bool) -> Trust {
+        Trust { own_part: !across && seed.is_none_or(|s| probe.one_part(found, s)), checked: false }
+    }
 }
 
 impl DistanceBounds {
