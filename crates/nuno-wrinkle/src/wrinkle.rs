@@ -82,6 +82,11 @@ pub struct WrinkleParams {
     /// only at those next to a height the pass before changed: on `table1`'s
     /// 11,052-vertex skirt about 0.33 and 0.22 ms.
     pub length_passes: u32,
+    /// A later M12 pass skips an edge it looked at in the pass before without a
+    /// change, whose ends have not changed since (true, the default): it would come
+    /// out the same, and the heights are the same to the bit either way
+    /// (`tests/trough.rs`). False looks at every edge in every pass.
+    pub skip_settled_edges: bool,
     /// `h_normal` of eq. 13 (m): heights above it shade with the deformed normal only.
     /// Default 0.004 m, about a wrinkle's amplitude on a 6-segment dress.
     pub h_normal_m: f32,
@@ -158,6 +163,7 @@ impl Default for WrinkleParams {
             allowance_over_base: true,
             pushed_lift_share: 0.65,
             length_passes: 2,
+            skip_settled_edges: true,
             h_normal_m: 0.004,
             deficit_from_compressed: true,
             pushed_rise_despite_sign: true,
@@ -255,9 +261,6 @@ pub struct Wrinkles {
     /// Per detail vertex: when M12's edge passes last changed its height, counted in
     /// edge visits from 1 (0: not this frame).
     changed_at: Vec<u32>,
-    /// Every M12 pass looks at every edge (false; tests compare this with the
-    /// skipping).
-    full_length_passes: bool,
     guard: FoldGuard,
     /// The interior grid lines of every triangle, fixed with the tessellation.
     lines: GridLines,
@@ -383,7 +386,6 @@ impl Wrinkles {
             edge_flat: vec![0; edge_faces.len()],
             base_stretched: vec![false; edge_faces.len()],
             changed_at: vec![0; tess.n_detail()],
-            full_length_passes: false,
             guard: FoldGuard::new(tess),
             lines: GridLines::new(tess),
             base_len2: vec![0.0; tess.detail_edges().len()],
@@ -665,7 +667,7 @@ impl Wrinkles {
         self.changed_at.fill(0);
         let n_edges = tess.detail_edges().len() as u32;
         let counted =
-            u64::from(n_edges) * u64::from(params.length_passes) < u64::from(u32::MAX) && !self.full_length_passes;
+            u64::from(n_edges) * u64::from(params.length_passes) < u64::from(u32::MAX) && params.skip_settled_edges;
         for pass in 0..params.length_passes {
             for (e, &[a, b]) in tess.detail_edges().iter().enumerate() {
                 let (a, b) = (a as usize, b as usize);
@@ -1020,51 +1022,4 @@ fn check_finite(what: &'static str, values: impl Iterator<Item = f32>) -> Result
         }
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use nuno_mesh::shapes;
-
-    /// M12's later passes skip only edges that would come out the same: on a strip
-    /// squeezed into a tight trough, where the passes correct many edges, the heights
-    /// match the full passes' to the bit, frame after frame, with fewer edges looked at.
-    #[test]
-    fn later_length_passes_skip_only_edges_that_cannot_change() {
-        let rest = shapes::grid(8, 2, 0.4, 0.1, 0.0);
-        let tess = Tessellation::new(&rest, Default::default()).expect("tessellation");
-        let (mut normals, mut surface) = (Vec::new(), PnSurface::default());
-        tess.coarse_normals(&rest.positions, &mut normals);
-        tess.evaluate(&rest.positions, &normals, &mut surface).expect("rest surface");
-        let mut skipping = Wrinkles::new(&tess, &surface).expect("wrinkles");
-        let mut full = skipping.clone();
-        full.full_length_passes = true;
-        let r = 0.02f32;
-        let x: Vec<Vec3> = rest
-            .positions
-            .iter()
-            .map(|p| Vec3::new(0.8 * p.x, r * (1.0 - (p.z / r).cos()), r * (p.z / r).sin()))
-            .collect();
-        tess.coarse_normals(&x, &mut normals);
-        tess.evaluate(&x, &normals, &mut surface).expect("surface");
-        let stress = vec![[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]; tess.n_coarse()];
-        let params = WrinkleParams { length_passes: 4, ..Default::default() };
-        let n_edges = tess.detail_edges().len();
-        let (mut checked, mut corrected_frames) = (0, 0);
-        for frame in 0..120 {
-            let a = skipping.step(&tess, &surface, &stress, &[], 1.0 / 60.0, &params).expect("step");
-            let b = full.step(&tess, &surface, &stress, &[], 1.0 / 60.0, &params).expect("step");
-            assert_eq!(b.length_checks, 4 * n_edges);
-            let same = skipping.heights().iter().zip(full.heights()).all(|(p, q)| p.to_bits() == q.to_bits());
-            assert!(same, "frame {frame}: heights differ");
-            checked += a.length_checks;
-            corrected_frames += usize::from(a.length_checks > n_edges);
-        }
-        let all = 120 * 4 * n_edges;
-        println!("{checked} of {all} edge checks; frames with a later pass at work: {corrected_frames}");
-        assert!(corrected_frames > 10, "the scene must keep the later passes busy");
-        // Measured: 71% of the full passes' checks.
-        assert!(10 * checked < 8 * all, "later passes skip what cannot change");
-    }
 }
