@@ -14,6 +14,12 @@
 //! Per run: the depth of the detail surface inside the body (exact oracle, every 4th
 //! frame) and the share of compressed coarse-edge samples (PN arc 3% or more short)
 //! whose wrinkled length is within 5% of rest, the measures of `tests/surface_real.rs`.
+//!
+//! `speed-accuracy.svg` charts one against the other: the garment's time per frame
+//! (coarse and surface stages, log scale) against the length the wrinkles miss and
+//! against the deepest detail vertex, each setting a point, the settings no other beats
+//! on both axes joined (the Pareto front), the 60 and 30 frames-per-second budgets
+//! drawn.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -21,6 +27,7 @@ use std::path::Path;
 use anyhow::Context as _;
 use nuno::refine::TessellationParams;
 use nuno::{CageChoice, GarmentSpec, MotionSource, Scene, SceneParams, Stage, SurfaceParams};
+use plotters::prelude::*;
 
 use crate::{cmu_clip, makehuman_garment};
 
@@ -98,8 +105,144 @@ fn median(mut v: Vec<f64>) -> f64 {
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
-/// One table row: the medians of `runs`.
-fn row(garment: &str, setting: &str, runs: &[Run]) -> (String, String) {
+/// One setting's medians, for the chart.
+#[derive(Clone, Debug, PartialEq)]
+struct Point {
+    garment: String,
+    setting: String,
+    /// Whether the cage density varies (else the tessellation level).
+    cage_sweep: bool,
+    /// Coarse and surface stages (ms per frame).
+    ms: f64,
+    /// Compressed coarse-edge samples not within 5% of rest (%).
+    length_miss_pct: f64,
+    deepest_detail_mm: f64,
+}
+
+/// The indices of `points` (time, error: lower is better for both) that no other point
+/// beats on both, in order of time: the Pareto front.
+fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut order: Vec<usize> =
+        (0..points.len()).filter(|&i| points[i].0.is_finite() && points[i].1.is_finite()).collect();
+    // By time, ties by error: a point is on the front if it is better than every
+    // faster one.
+    order.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0).then(points[a].1.total_cmp(&points[b].1)));
+    let mut front = Vec::new();
+    let mut best = f64::INFINITY;
+    for i in order {
+        if points[i].1 < best {
+            best = points[i].1;
+            front.push(i);
+        }
+    }
+    front
+}
+
+/// The speed–accuracy chart of `points`: two panels (length missed, deepest detail
+/// vertex) against time per frame.
+fn chart(path: &Path, points: &[Point]) -> anyhow::Result<()> {
+    // The tessellation sweep's 6 segments are the cage sweep's ×1 again (one run
+    // against the median of three): charted once.
+    let points: Vec<&Point> = points.iter().filter(|p| p.cage_sweep || !p.setting.ends_with("n = 6")).collect();
+    let root = SVGBackend::new(path, (1500, 600)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (title, body) = root.split_vertically(40);
+    title.draw_text(
+        "Speed against accuracy on CMU 02_01: each setting's garment time per frame (coarse + surface, one core) against what it misses; filled: cage densities (n = 6), hollow: tessellation levels (the default cage); lines: Pareto fronts; dashed: 60 and 30 fps budgets",
+        &TextStyle::from(("sans-serif", 14).into_font()),
+        (10, 12),
+    )?;
+    let panels = body.split_evenly((1, 2));
+    let ms_max = points.iter().map(|p| p.ms).fold(40.0f64, f64::max) * 1.2;
+    let ms_min = points.iter().map(|p| p.ms).fold(f64::INFINITY, f64::min).min(5.0) * 0.8;
+    // Short labels: "×0.5" for a cage density, "n = 3" for a tessellation level.
+    let short = |p: &Point| {
+        if p.cage_sweep {
+            p.setting.replace("cage ", "").replace(", n = 6", "").replace("the garment mesh", "own mesh")
+        } else {
+            p.setting.replace("cage ×1, ", "")
+        }
+    };
+    /// What a panel plots of a point.
+    type Measure = fn(&Point) -> f64;
+    let panels_of: [(&str, Measure); 2] = [
+        ("compressed-edge samples not within 5% of rest (%)", |p| p.length_miss_pct),
+        ("deepest detail vertex inside the body (mm)", |p| p.deepest_detail_mm),
+    ];
+    let garments: Vec<String> = points.iter().fold(Vec::new(), |mut g, p| {
+        if !g.contains(&p.garment) {
+            g.push(p.garment.clone());
+        }
+        g
+    });
+    let colour = |g: &str| {
+        let k = garments.iter().position(|x| x == g).unwrap_or(0);
+        [RGBColor(200, 80, 40), RGBColor(40, 90, 200), RGBColor(40, 150, 60)][k % 3]
+    };
+    for (panel, (label, value)) in panels.iter().zip(panels_of) {
+        // Headroom for the legend and the budgets' names.
+        let y_max = points.iter().map(|p| value(p)).fold(1.0f64, f64::max) * 1.4;
+        let mut chart = ChartBuilder::on(panel)
+            .caption(label, ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(56)
+            .build_cartesian_2d((ms_min..ms_max).log_scale(), 0f64..y_max)?;
+        chart
+            .configure_mesh()
+            .x_desc("ms per frame (log)")
+            .y_desc(label)
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .max_light_lines(3)
+            .draw()?;
+        for (budget, name) in [(1000.0 / 60.0, "60 fps"), (1000.0 / 30.0, "30 fps")] {
+            if budget < ms_max {
+                chart.draw_series(DashedLineSeries::new(
+                    [(budget, 0.0), (budget, y_max)],
+                    6,
+                    4,
+                    RGBColor(120, 120, 120).stroke_width(1),
+                ))?;
+                chart.draw_series(std::iter::once(Text::new(
+                    name,
+                    (budget * 1.02, y_max * 0.97),
+                    ("sans-serif", 13).into_font(),
+                )))?;
+            }
+        }
+        for g in &garments {
+            let mine: Vec<&Point> = points.iter().copied().filter(|p| &p.garment == g).collect();
+            let c = colour(g);
+            let xy: Vec<(f64, f64)> = mine.iter().map(|p| (p.ms, value(p))).collect();
+            let front: Vec<(f64, f64)> = pareto_front(&xy).into_iter().map(|i| xy[i]).collect();
+            chart
+                .draw_series(LineSeries::new(front, c.stroke_width(2)))?
+                .label(g.as_str())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], c.stroke_width(2)));
+            for p in &mine {
+                let at = (p.ms, value(p));
+                let style = if p.cage_sweep { c.filled() } else { c.stroke_width(2) };
+                chart.draw_series(std::iter::once(Circle::new(at, 5, style)))?;
+                chart.draw_series(std::iter::once(Text::new(
+                    short(p),
+                    (at.0 * 1.02, at.1 + y_max * 0.012),
+                    ("sans-serif", 11).into_font(),
+                )))?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.9))
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// One table row: the medians of `runs`, from the cage sweep or the tessellation one.
+fn row(garment: &str, setting: &str, runs: &[Run], cage_sweep: bool) -> (String, String, Point) {
     let m = |f: &dyn Fn(&Run) -> f64| median(runs.iter().map(f).collect());
     let pct = |(a, b): (usize, usize)| 100.0 * a as f64 / b.max(1) as f64;
     let failed = runs.iter().filter(|r| r.failed).count();
@@ -119,7 +262,15 @@ fn row(garment: &str, setting: &str, runs: &[Run]) -> (String, String) {
     let md = format!("| {name} | {setting} | {} | {failed} |", cells.join(" | "));
     // The setting holds a comma: quoted.
     let csv = format!("{name},\"{setting}\",{},{failed}", cells.join(","));
-    (md, csv)
+    let point = Point {
+        garment: name.to_owned(),
+        setting: setting.to_owned(),
+        cage_sweep,
+        ms: m(&|r| r.coarse_ms + r.surface_ms),
+        length_miss_pct: 100.0 - m(&|r| pct(r.length_within_5pct)),
+        deepest_detail_mm: m(&|r| f64::from(r.deepest_detail_mm)),
+    };
+    (md, csv, point)
 }
 
 /// Runs both sweeps for the long skirt and the pants on CMU 02_01 and writes
@@ -131,7 +282,9 @@ pub(crate) fn run(out: &Path, seconds: f64, runs: usize) -> anyhow::Result<()> {
     let mut md = String::from(
         "| garment | setting | cage vertices | detail vertices | coarse ms/frame | substeps | surface ms/frame | deepest particle mm | peak strain % | deepest detail vertex mm | checked frames with detail > 2 mm, % | compressed-edge samples within 5%, % | runs failed |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
-    let mut emit = |md_line: String, csv_line: String| {
+    let mut points = Vec::new();
+    let mut emit = |md_line: String, csv_line: String, point: Point| {
+        points.push(point);
         println!("{md_line}");
         md.push_str(&md_line);
         md.push('\n');
@@ -155,13 +308,13 @@ pub(crate) fn run(out: &Path, seconds: f64, runs: usize) -> anyhow::Result<()> {
             let all = (0..runs)
                 .map(|k| run_once(garment, cage, 6, seconds, 0.25e-3 * k as f64))
                 .collect::<anyhow::Result<Vec<_>>>()?;
-            let (m, c) = row(garment, &label, &all);
-            emit(m, c);
+            let (m, c, p) = row(garment, &label, &all, true);
+            emit(m, c, p);
         }
         for segments in [3, 4, 6, 8] {
             let one = run_once(garment, CageChoice::Auto, segments, seconds, 0.0)?;
-            let (m, c) = row(garment, &format!("cage ×1, n = {segments}"), &[one]);
-            emit(m, c);
+            let (m, c, p) = row(garment, &format!("cage ×1, n = {segments}"), &[one], false);
+            emit(m, c, p);
         }
     }
     writeln!(
@@ -170,5 +323,48 @@ pub(crate) fn run(out: &Path, seconds: f64, runs: usize) -> anyhow::Result<()> {
     )?;
     std::fs::write(out.join("resolution.csv"), csv)?;
     std::fs::write(out.join("resolution.md"), md)?;
+    chart(&out.join("speed-accuracy.svg"), &points)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pareto_front_keeps_what_nothing_beats_on_both() {
+        // (ms, error): 1 is beaten by 0 on both, 3 by 2; 4 is slower but better.
+        let points = [(2.0, 10.0), (3.0, 12.0), (4.0, 6.0), (5.0, 7.0), (9.0, 1.0), (f64::NAN, 0.0)];
+        assert_eq!(pareto_front(&points), vec![0, 2, 4]);
+        // A tie in time keeps the better one only.
+        assert_eq!(pareto_front(&[(1.0, 5.0), (1.0, 3.0)]), vec![1]);
+        assert!(pareto_front(&[]).is_empty());
+    }
+
+    #[test]
+    fn the_chart_is_written() {
+        let dir = std::env::temp_dir().join(format!("nuno-eval-chart-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let point = |garment: &str, setting: &str, ms, miss, deep| Point {
+            garment: garment.into(),
+            setting: setting.into(),
+            cage_sweep: setting.ends_with(", n = 6"),
+            ms,
+            length_miss_pct: miss,
+            deepest_detail_mm: deep,
+        };
+        let points = [
+            point("pants", "cage ×0.5, n = 6", 9.0, 20.0, 8.7),
+            point("pants", "cage ×1, n = 4", 11.0, 15.7, 0.0),
+            point("helper-skirt", "the garment mesh, n = 6", 22.0, 9.4, 0.8),
+        ];
+        let path = dir.join("speed-accuracy.svg");
+        chart(&path, &points).expect("charted");
+        let svg = std::fs::read_to_string(&path).expect("written");
+        assert!(
+            svg.contains("<svg") && svg.contains("60 fps") && svg.contains("own mesh") && svg.contains("n = 4"),
+            "chart text missing"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }
