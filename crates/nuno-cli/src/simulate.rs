@@ -7,7 +7,10 @@ use anyhow::{Context, bail};
 use nuno::body::bvh::Bvh;
 use nuno::mesh::{LengthUnit, PolyMesh, read_mesh};
 use nuno::proximity::FollowPolicy;
-use nuno::{BlowUpFallback, ForearmContact, GarmentSpec, MotionSource, RestFit, Scene, SceneParams, StageTable};
+use nuno::refine::TessellationParams;
+use nuno::{
+    BlowUpFallback, CageChoice, ForearmContact, GarmentSpec, MotionSource, RestFit, Scene, SceneParams, StageTable,
+};
 
 #[derive(clap::Args)]
 pub(crate) struct SimulateArgs {
@@ -54,6 +57,16 @@ pub(crate) struct SimulateArgs {
     /// (the PN surface with wrinkles and shading normals) or both.
     #[arg(long, default_value = "both")]
     write: String,
+    /// Coarse particles per garment: auto (the paper's density, 600 per m² of cloth),
+    /// own (the garment mesh itself, undecimated) or a count (at least 4). Fewer are
+    /// faster and cruder: docs/resolution/speed-accuracy.svg.
+    #[arg(long, default_value = "auto")]
+    cage: String,
+    /// Segments per coarse edge of the detail surface (1 to 32; the paper's 6). Time
+    /// grows with the square: 4 segments take about half of 6's surface time for a
+    /// one-garment frame within the 60 fps budget (docs/pipeline.md).
+    #[arg(long, default_value_t = 6)]
+    segments: u32,
     /// Simulate the coarse cloth only (no surface stage).
     #[arg(long)]
     coarse_only: bool,
@@ -130,6 +143,17 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         w => bail!("--write {w:?}: use coarse, detail or both"),
     };
     let format = crate::format_arg(&args.format)?;
+    let cage = match args.cage.as_str() {
+        "auto" => CageChoice::Auto,
+        "own" => CageChoice::Original,
+        n => match n.parse::<usize>() {
+            Ok(n) if n >= 4 => CageChoice::Vertices(n),
+            _ => bail!("--cage {n:?}: use auto, own or a particle count of at least 4"),
+        },
+    };
+    if !(1..=32).contains(&args.segments) {
+        bail!("--segments {} must be 1 to 32 segments per coarse edge", args.segments);
+    }
     if args.coarse_only && args.write == "detail" {
         bail!("--write detail needs the surface stage; drop --coarse-only");
     }
@@ -140,8 +164,11 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     for s in &mut specs {
         s.forearms = forearms;
         s.rest_fit = rest_fit;
+        s.cage = cage;
         if args.coarse_only {
             s.surface = None;
+        } else if let Some(surface) = s.surface.as_mut() {
+            surface.tessellation = TessellationParams { segments: args.segments, ..surface.tessellation };
         }
     }
     let params = SceneParams { follow, parallel_garments: args.parallel, blow_up, ..Default::default() };

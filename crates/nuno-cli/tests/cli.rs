@@ -71,6 +71,8 @@ fn errors_name_the_problem() {
         ("--forearms", "legs", "--forearms \"legs\": use sleeves or all"),
         ("--fit", "snug", "--fit \"snug\": use auto, as-modelled or out-of-body"),
         ("--blow-up", "ignore", "--blow-up \"ignore\": use restart or error"),
+        ("--cage", "3", "--cage \"3\": use auto, own or a particle count of at least 4"),
+        ("--segments", "0", "--segments 0 must be 1 to 32 segments per coarse edge"),
     ] {
         let o = nuno().args(["simulate", "--garment", "/unused.obj", "--clip", "/unused.bvh", flag, value]).output();
         let err = String::from_utf8_lossy(&o.expect("runs").stderr).into_owned();
@@ -171,6 +173,31 @@ fn simulate_writes_coarse_and_detail_frames_and_render_draws_them() {
     let (png, flat) = (render("frame.png", &[]), render("frame_flat.png", &["--flat"]));
     let read = |p: &std::path::Path| std::fs::read(p).expect("png written");
     assert_ne!(read(&png), read(&flat), "smooth and flat shading differ");
+    // The speed–accuracy knobs: a coarser cage and fewer segments per edge, counted in
+    // the garment's line.
+    let counts = |extra: &[&str]| {
+        let o = nuno()
+            .args(["simulate", "--garment"])
+            .arg(&skirt)
+            .arg("--clip")
+            .arg(&clip)
+            .args(["--seconds", "0.0", "--every", "0"])
+            .args(extra)
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        let number_before = |word: &str| -> usize {
+            let at = err.find(word).unwrap_or_else(|| panic!("{word:?} in {err}"));
+            err[..at].split_whitespace().last().and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("{err}"))
+        };
+        (number_before(" particles"), number_before(" detail vertices"))
+    };
+    let (particles, detail) = counts(&[]);
+    let (fewer, coarser) = counts(&["--cage", "150", "--segments", "3"]);
+    assert!(fewer.abs_diff(150) <= 15 && fewer < particles, "{fewer} particles against {particles}");
+    // 3 segments: 9 detail triangles per coarse one against 36.
+    assert!(coarser * 3 < detail, "{coarser} detail vertices against {detail}");
     let o =
         nuno().args(["simulate", "--garment"]).arg(&skirt).arg("--clip").arg(&clip).args(["--write", "all"]).output();
     let err = String::from_utf8_lossy(&o.expect("runs").stderr).into_owned();
