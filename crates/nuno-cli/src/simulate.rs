@@ -62,9 +62,9 @@ pub(crate) struct SimulateArgs {
     /// faster and cruder: docs/resolution/speed-accuracy.svg.
     #[arg(long, default_value = "auto")]
     cage: String,
-    /// Segments per coarse edge of the detail surface (1 to 32; the paper's 6). Time
-    /// grows with the square: 4 segments take about half of 6's surface time for a
-    /// one-garment frame within the 60 fps budget (docs/pipeline.md).
+    /// Segments per coarse edge of the detail surface (1 to 32; the paper's 6). The
+    /// surface's time grows with the square of it: 4 take about half the time of 6
+    /// (docs/pipeline.md).
     #[arg(long, default_value_t = 6)]
     segments: u32,
     /// Simulate the coarse cloth only (no surface stage).
