@@ -1,6 +1,6 @@
 //! CPU twins of the WGSL kernels: same inputs, same outputs, the oracle for GPU tests.
 
-use crate::layout::{DisplaceParams, GpuOwner, GpuVec4, PN_BASIS_WORDS, PN_CONTROL_PER_PATCH, ShadeParams};
+use crate::layout::{DisplaceParams, DrawParams, GpuOwner, GpuVec4, PN_BASIS_WORDS, PN_CONTROL_PER_PATCH, ShadeParams};
 
 /// Twin of `displace.wgsl`: per vertex `i`, with the smooth surface interleaved
 /// (`smooth[2i]` the position, `smooth[2i + 1]` the direction `n`),
@@ -86,5 +86,130 @@ pub fn shade(params: &ShadeParams, surface: &[GpuVec4], fans: &[u32], out: &mut 
         let blend = [0, 1, 2].map(|a| alpha * deform[a] + (1.0 - alpha) * pn[a]);
         let nrm = unit(blend, pn);
         out[i] = [nrm[0], nrm[1], nrm[2], 0.0];
+    }
+}
+
+/// One mesh for `draw.wgsl` and its twin [`draw`]: its view and colour, and per vertex
+/// its position and shading normal (`w` unused), drawn as `triangles`.
+#[derive(Clone, Copy, Debug)]
+pub struct DrawMesh<'a> {
+    /// The view, the light and the colour.
+    pub params: DrawParams,
+    /// Per vertex: the position (`w` unused; eq. 2's output carries the height there).
+    pub positions: &'a [GpuVec4],
+    /// Per vertex: the shading normal (`w` unused).
+    pub normals: &'a [GpuVec4],
+    /// Corner indices.
+    pub triangles: &'a [[u32; 3]],
+}
+
+/// An image as [`draw`] leaves it: RGBA8 rows from the top, the depth per pixel (1 where
+/// nothing was drawn), and per pixel how far inside its triangle the drawn point lies
+/// (px; where it is under a pixel, a rasteriser's fill rule may give the pixel to the
+/// neighbouring triangle instead: GPU tests compare the pixels farther in).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Pixels across.
+    pub width: u32,
+    /// Pixels down.
+    pub height: u32,
+    /// RGBA8, row after row from the top.
+    pub rgba: Vec<[u8; 4]>,
+    /// Depth per pixel, 0 nearest.
+    pub depth: Vec<f32>,
+    /// Distance of the drawn point inside its triangle (px); `-1` where nothing was
+    /// drawn.
+    pub inside_px: Vec<f32>,
+}
+
+impl Image {
+    /// A `width` × `height` image of `background`.
+    pub fn new(width: u32, height: u32, background: [u8; 4]) -> Image {
+        let n = width as usize * height as usize;
+        Image { width, height, rgba: vec![background; n], depth: vec![1.0; n], inside_px: vec![-1.0; n] }
+    }
+}
+
+/// The lit colour of `draw.wgsl`'s fragment stage for an interpolated normal `n`:
+/// `colour · (ambient + diffuse · |n̂ · light|)` clamped to [0, 1] (ambient + diffuse
+/// where `n` vanishes), as RGBA8 (rounded, opaque).
+pub fn draw_fragment(params: &DrawParams, n: [f32; 3]) -> [u8; 4] {
+    let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+    let [ambient, diffuse] = [params.shading[0], params.shading[1]];
+    let shade = if len > 1e-12 {
+        let l = params.light;
+        ambient + diffuse * ((n[0] * l[0] + n[1] * l[1] + n[2] * l[2]) / len).abs()
+    } else {
+        ambient + diffuse
+    };
+    let c = |k: usize| ((params.colour[k] * shade).clamp(0.0, 1.0) * 255.0).round() as u8;
+    [c(0), c(1), c(2), 255]
+}
+
+/// Twin of `draw.wgsl`: each mesh's triangles rasterised into `image` at pixel centres
+/// (orthographic: `(x, y, z)_ndc = rows · (p, 1)`, the image's x from −1 to 1 across,
+/// y from 1 at the top row to −1 at the bottom), the nearer depth winning (depths
+/// outside [0, 1] clipped), each pixel lit by [`draw_fragment`] with the normals
+/// interpolated barycentrically. A pixel centre on an edge counts as inside (a GPU
+/// gives it to one of the two triangles by its fill rule; see [`Image::inside_px`]).
+/// Triangles with a corner out of range, or of no area on screen, are skipped.
+pub fn draw(meshes: &[DrawMesh<'_>], image: &mut Image) {
+    let (w, h) = (image.width as f32, image.height as f32);
+    for mesh in meshes {
+        let p = &mesh.params;
+        let to_px = |q: GpuVec4| {
+            let dot = |r: [f32; 4]| r[0] * q[0] + r[1] * q[1] + r[2] * q[2] + r[3];
+            [(dot(p.row_x) + 1.0) * 0.5 * w, (1.0 - dot(p.row_y)) * 0.5 * h, dot(p.row_z)]
+        };
+        for tri in mesh.triangles {
+            let Some(corners) =
+                tri.iter().map(|&v| mesh.positions.get(v as usize).copied()).collect::<Option<Vec<_>>>()
+            else {
+                continue;
+            };
+            let Some(normals) = tri.iter().map(|&v| mesh.normals.get(v as usize).copied()).collect::<Option<Vec<_>>>()
+            else {
+                continue;
+            };
+            let q = [to_px(corners[0]), to_px(corners[1]), to_px(corners[2])];
+            let area = (q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[2][0] - q[0][0]) * (q[1][1] - q[0][1]);
+            if !(area.abs() > 1e-12) {
+                continue;
+            }
+            // Each edge's length on screen, for the distance inside it.
+            let edge = |a: usize, b: usize| ((q[b][0] - q[a][0]).powi(2) + (q[b][1] - q[a][1]).powi(2)).sqrt();
+            let lengths = [edge(1, 2), edge(2, 0), edge(0, 1)];
+            let lo = |k: usize| q.iter().map(|c| c[k]).fold(f32::INFINITY, f32::min);
+            let hi = |k: usize| q.iter().map(|c| c[k]).fold(f32::NEG_INFINITY, f32::max);
+            let (x0, x1) = ((lo(0) - 0.5).floor().max(0.0) as i64, (hi(0) - 0.5).ceil().min(w - 1.0) as i64);
+            let (y0, y1) = ((lo(1) - 0.5).floor().max(0.0) as i64, (hi(1) - 0.5).ceil().min(h - 1.0) as i64);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let (fx, fy) = (x as f32 + 0.5, y as f32 + 0.5);
+                    let b0 = ((q[1][0] - fx) * (q[2][1] - fy) - (q[2][0] - fx) * (q[1][1] - fy)) / area;
+                    let b1 = ((q[2][0] - fx) * (q[0][1] - fy) - (q[0][0] - fx) * (q[2][1] - fy)) / area;
+                    let b2 = 1.0 - b0 - b1;
+                    if b0 < 0.0 || b1 < 0.0 || b2 < 0.0 {
+                        continue;
+                    }
+                    let z = b0 * q[0][2] + b1 * q[1][2] + b2 * q[2][2];
+                    let k = y as usize * image.width as usize + x as usize;
+                    if !(0.0..=1.0).contains(&z) || z >= image.depth[k] {
+                        continue;
+                    }
+                    // Barycentric b_i over its opposite edge: the distance to that edge
+                    // is b_i · 2·area / |edge|.
+                    let inside = [b0, b1, b2]
+                        .iter()
+                        .zip(lengths)
+                        .map(|(b, l)| b * area.abs() / l.max(1e-12))
+                        .fold(f32::INFINITY, f32::min);
+                    let n = [0, 1, 2].map(|a| b0 * normals[0][a] + b1 * normals[1][a] + b2 * normals[2][a]);
+                    image.depth[k] = z;
+                    image.inside_px[k] = inside;
+                    image.rgba[k] = draw_fragment(p, n);
+                }
+            }
+        }
     }
 }

@@ -35,6 +35,25 @@ pub struct ShadeParams {
     pub _pad1: u32,
 }
 
+/// Uniform parameters of `draw.wgsl`: an orthographic view and Lambert lighting.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct DrawParams {
+    /// World to normalised device coordinates, row by row: `x_ndc = row_x · (p, 1)`,
+    /// across the image from −1 (left) to 1 (right).
+    pub row_x: [f32; 4],
+    /// `y_ndc`: from −1 (bottom) to 1 (top).
+    pub row_y: [f32; 4],
+    /// The depth, from 0 (nearest) to 1; outside that range a point is clipped.
+    pub row_z: [f32; 4],
+    /// Unit direction towards the light (`w` unused).
+    pub light: [f32; 4],
+    /// The surface's colour, 0 to 1 per channel (`a` unused).
+    pub colour: [f32; 4],
+    /// `x`: the ambient share, `y`: the diffuse share of the lighting (`z`, `w` unused).
+    pub shading: [f32; 4],
+}
+
 /// Per detail vertex in `pn_eval.wgsl`: (owning patch, grid point); `u32::MAX` as the
 /// patch marks an isolated coarse vertex.
 pub type GpuOwner = [u32; 2];

@@ -38,5 +38,30 @@ pub const SHADE: Kernel = Kernel { name: "shade", source: include_str!("../wgsl/
 /// Every kernel of the crate.
 pub const ALL: &[Kernel] = &[DISPLACE, PN_EVAL, SHADE];
 
+/// One WGSL render shader: its source and its vertex and fragment entry points.
+#[derive(Clone, Copy, Debug)]
+pub struct RenderShader {
+    /// Short name, the file's stem.
+    pub name: &'static str,
+    /// WGSL source text.
+    pub source: &'static str,
+    /// Name of the `@vertex` entry point.
+    pub vertex_entry: &'static str,
+    /// Name of the `@fragment` entry point.
+    pub fragment_entry: &'static str,
+}
+
+/// The detail surface drawn: eq. 2's displaced positions placed by an orthographic
+/// view, lit per pixel with the interpolated M13 shading normals.
+pub const DRAW: RenderShader = RenderShader {
+    name: "draw",
+    source: include_str!("../wgsl/draw.wgsl"),
+    vertex_entry: "vs_main",
+    fragment_entry: "fs_main",
+};
+
+/// Every render shader of the crate.
+pub const RENDER: &[RenderShader] = &[DRAW];
+
 /// The workgroup size every 1-D kernel here declares.
 pub const WORKGROUP_SIZE: u32 = 64;

@@ -24,11 +24,26 @@ fn every_wgsl_file_validates() {
             let source = std::fs::read_to_string(&path).expect("readable wgsl");
             parse(&source, &path.display().to_string());
             let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
-            assert!(nuno_shaders::ALL.iter().any(|k| k.name == stem), "{stem}.wgsl is not listed in nuno_shaders::ALL");
+            let listed =
+                nuno_shaders::ALL.iter().any(|k| k.name == stem) || nuno_shaders::RENDER.iter().any(|r| r.name == stem);
+            assert!(listed, "{stem}.wgsl is not listed in nuno_shaders::ALL or RENDER");
             n += 1;
         }
     }
-    assert_eq!(n, nuno_shaders::ALL.len(), "ALL lists a kernel with no file");
+    assert_eq!(n, nuno_shaders::ALL.len() + nuno_shaders::RENDER.len(), "ALL or RENDER lists a shader with no file");
+}
+
+#[test]
+fn render_shaders_have_their_vertex_and_fragment_entry_points() {
+    for r in nuno_shaders::RENDER {
+        let (module, _) = parse(r.source, r.name);
+        for (name, stage) in
+            [(r.vertex_entry, naga::ShaderStage::Vertex), (r.fragment_entry, naga::ShaderStage::Fragment)]
+        {
+            let ep = module.entry_points.iter().find(|e| e.name == name);
+            assert_eq!(ep.map(|e| e.stage), Some(stage), "{}: entry point {name}", r.name);
+        }
+    }
 }
 
 #[test]
@@ -75,6 +90,53 @@ fn layouts_match_rust_twins() {
     use nuno_shaders::layout::ShadeParams;
     let (m, _) = parse(nuno_shaders::SHADE.source, "shade");
     check_layout!(m, ShadeParams, [n_vertices, h_normal_m, _pad0, _pad1]);
+    use nuno_shaders::layout::DrawParams;
+    let (m, _) = parse(nuno_shaders::DRAW.source, "draw");
+    check_layout!(m, DrawParams, [row_x, row_y, row_z, light, colour, shading]);
+}
+
+#[test]
+fn cpu_draw_lights_what_it_covers_and_keeps_the_nearer() {
+    use nuno_shaders::cpu::{DrawMesh, Image, draw};
+    use nuno_shaders::layout::DrawParams;
+    // The unit square's view: x and y from −1 to 1, depth z.
+    let params = DrawParams {
+        row_x: [1.0, 0.0, 0.0, 0.0],
+        row_y: [0.0, 1.0, 0.0, 0.0],
+        row_z: [0.0, 0.0, 1.0, 0.0],
+        light: [0.0, 0.0, 1.0, 0.0],
+        colour: [1.0, 0.5, 0.0, 1.0],
+        shading: [0.25, 0.75, 0.0, 0.0],
+    };
+    // A far triangle tilted from the light over the left half's upper part, and a near
+    // one facing the light in the lower left corner; the right half empty.
+    let positions = [
+        [-1.0, -1.0, 0.9, 0.0],
+        [0.0, 1.0, 0.9, 0.0],
+        [-1.0, 1.0, 0.9, 0.0],
+        [-1.0, -1.0, 0.1, 0.0],
+        [0.0, -1.0, 0.1, 0.0],
+        [-1.0, 0.0, 0.1, 0.0],
+    ];
+    let tilted = [0.6f32, 0.0, 0.8, 0.0];
+    let normals = [tilted, tilted, tilted, [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 1.0, 0.0]];
+    let mut image = Image::new(8, 8, [0, 0, 0, 0]);
+    draw(
+        &[DrawMesh { params, positions: &positions, normals: &normals, triangles: &[[0, 1, 2], [3, 4, 5]] }],
+        &mut image,
+    );
+    let at = |x: usize, y: usize| image.rgba[y * 8 + x];
+    // Where both cover a pixel, the near one, lit full on (1, 0.5, 0).
+    assert_eq!(at(0, 5), [255, 128, 0, 255]);
+    assert!((image.depth[5 * 8] - 0.1).abs() < 1e-6);
+    // Upper left: the far one alone, lit at 0.25 + 0.75 · 0.8 = 0.85.
+    assert_eq!(at(0, 0), [217, 108, 0, 255]);
+    assert!((image.depth[0] - 0.9).abs() < 1e-6);
+    assert_eq!(at(7, 4), [0, 0, 0, 0]);
+    // A pixel's centre half a pixel from two edges of the near triangle, and one by
+    // its long edge (0.25 / √2 of the view's half-width, 4 px, from it).
+    let inside = |x: usize, y: usize| image.inside_px[y * 8 + x];
+    assert!((inside(0, 7) - 0.5).abs() < 1e-4 && (inside(1, 6) - 0.25 / 2f32.sqrt() * 4.0).abs() < 1e-4);
 }
 
 #[test]

@@ -1,8 +1,10 @@
-//! `nuno render`: OBJ or PLY meshes to a PNG with a small CPU rasteriser (orthographic,
-//! z-buffered, Lambert-shaded), to look at results without a 3D viewer. Meshes whose
-//! file gives one normal per vertex (nuno's detail surfaces carry their shading
-//! normals, M13) are shaded smoothly with them, as a renderer would light the garment;
-//! the others, or all with `--flat`, one shade per face.
+//! `nuno render`: OBJ or PLY meshes to a PNG, orthographic, z-buffered and
+//! Lambert-shaded, to look at results without a 3D viewer. Meshes whose file gives one
+//! normal per vertex (nuno's detail surfaces carry their shading normals, M13) are
+//! shaded smoothly with them, as a renderer would light the garment; the others, or
+//! all with `--flat`, one shade per face. The CPU draws with `draw.wgsl`'s twin
+//! (`nuno_shaders::cpu::draw`); `--gpu` draws with `draw.wgsl` itself
+//! (`nuno_gpu::DrawKernel`), the same image but for edge pixels and rounding.
 
 use std::path::PathBuf;
 
@@ -11,6 +13,8 @@ use nuno::mesh::Vec3;
 use nuno::mesh::obj::{ObjReadOptions, read_obj};
 use nuno::mesh::ply::{PlyReadOptions, read_ply};
 use nuno::mesh::{MeshError, MeshFormat};
+use nuno_shaders::cpu::{DrawMesh, Image};
+use nuno_shaders::layout::DrawParams;
 
 #[derive(clap::Args)]
 pub(crate) struct RenderArgs {
@@ -30,7 +34,14 @@ pub(crate) struct RenderArgs {
     /// geometry's facets and creases rather than the shading normals.
     #[arg(long)]
     flat: bool,
+    /// Draw on the GPU (`draw.wgsl`; images up to 2048 pixels high): an error where no
+    /// adapter exists.
+    #[arg(long)]
+    gpu: bool,
 }
+
+/// A mesh as drawn: per vertex its position and normal (`w` unused), and its triangles.
+type Buffers = (Vec<[f32; 4]>, Vec<[f32; 4]>, Vec<[u32; 3]>);
 
 /// Tallest image `render` draws (pixels).
 const MAX_HEIGHT_PX: u32 = 4096;
@@ -51,16 +62,20 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             Err(e) => return Err(e).with_context(|| format!("--view {d:?}")),
         },
     };
-    // The image and its depth buffer hold w × h ≤ 4h² pixels, 7 bytes each: 4096 keeps
-    // them under 0.5 GB (a height of 10⁵ aborted on a 30 GB image).
+    // The image and its depth buffer hold w × h ≤ 4h² pixels, 13 bytes each: 4096 keeps
+    // them under 1 GB (a height of 10⁵ aborted on a 30 GB image).
     if !(16..=MAX_HEIGHT_PX).contains(&args.height) {
         bail!("--height {} must be 16 to {MAX_HEIGHT_PX} pixels", args.height);
     }
+    // The view's rotation, row by row: the camera looks along −Z (front) turned about
+    // Y; "top" looks down −Y.
     let (c, s) = (azimuth.to_radians().cos(), azimuth.to_radians().sin());
-    // Camera looks along −Z (front) rotated about Y; "top" looks down −Y.
-    let project = |p: Vec3| -> Vec3 {
-        if azimuth.is_nan() { Vec3::new(p.x, -p.z, p.y) } else { Vec3::new(c * p.x - s * p.z, p.y, s * p.x + c * p.z) }
+    let rows: [Vec3; 3] = if azimuth.is_nan() {
+        [Vec3::x(), -Vec3::z(), Vec3::y()]
+    } else {
+        [Vec3::new(c, 0.0, -s), Vec3::y(), Vec3::new(s, 0.0, c)]
     };
+    let project = |p: Vec3| Vec3::new(rows[0].dot(&p), rows[1].dot(&p), rows[2].dot(&p));
     let mut meshes = Vec::new();
     for m in &args.meshes {
         let read = match MeshFormat::of_path(m) {
@@ -83,68 +98,82 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let span = (hi - lo).xy().max().max(1e-6) * 1.05;
     let h = args.height;
     let w = ((hi.x - lo.x) / (hi.y - lo.y).max(1e-6) * h as f32).clamp(16.0, 4.0 * h as f32) as u32;
+    if args.gpu && w.max(h) > nuno_gpu::MAX_DRAW_PX {
+        bail!(
+            "--height {h} with --gpu gives a {w} × {h} image; the GPU draws at most {} pixels a side",
+            nuno_gpu::MAX_DRAW_PX
+        );
+    }
     let scale = h as f32 / span;
     let centre = (lo + hi) * 0.5;
-    let to_px =
-        |q: Vec3| Vec3::new((q.x - centre.x) * scale + w as f32 / 2.0, (centre.y - q.y) * scale + h as f32 / 2.0, q.z);
-    let mut depth = vec![f32::MIN; (w * h) as usize];
-    let mut img = image::RgbImage::from_pixel(w, h, image::Rgb([245, 245, 245]));
-    let light = Vec3::new(0.3, 0.5, 1.0).normalize();
-    // Two-sided: cloth has no inside.
-    let lambert = |n: Vec3| 0.25 + 0.75 * n.dot(&light).abs();
-    for (mi, (m, normals)) in meshes.iter().enumerate() {
-        let (tris, _) = m.triangulated();
-        let col = COLOURS[mi % COLOURS.len()];
-        for t in tris {
-            let q = t.map(|v| project(m.positions[v as usize]));
-            let n = (q[1] - q[0]).cross(&(q[2] - q[0]));
-            let Some(n) = n.try_normalize(1e-12) else { continue };
-            // The file's normals at the corners, turned with the view (`project` is a
-            // rotation); a zero one falls back to the face's.
-            let corner_normals = (!normals.is_empty())
-                .then(|| t.map(|v| project(normals[v as usize]).try_normalize(1e-12).unwrap_or(n)));
-            let face_shade = lambert(n);
-            let px = q.map(to_px);
-            let (x0, x1) = (
-                px.iter().map(|p| p.x).fold(f32::MAX, f32::min).floor().max(0.0) as i64,
-                px.iter().map(|p| p.x).fold(f32::MIN, f32::max).ceil().min(w as f32 - 1.0) as i64,
-            );
-            let (y0, y1) = (
-                px.iter().map(|p| p.y).fold(f32::MAX, f32::min).floor().max(0.0) as i64,
-                px.iter().map(|p| p.y).fold(f32::MIN, f32::max).ceil().min(h as f32 - 1.0) as i64,
-            );
-            let area = (px[1].x - px[0].x) * (px[2].y - px[0].y) - (px[2].x - px[0].x) * (px[1].y - px[0].y);
-            if area.abs() < 1e-9 {
-                continue;
-            }
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    let (fx, fy) = (x as f32 + 0.5, y as f32 + 0.5);
-                    let w0 = ((px[1].x - fx) * (px[2].y - fy) - (px[2].x - fx) * (px[1].y - fy)) / area;
-                    let w1 = ((px[2].x - fx) * (px[0].y - fy) - (px[0].x - fx) * (px[2].y - fy)) / area;
-                    let w2 = 1.0 - w0 - w1;
-                    if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
-                        continue;
-                    }
-                    let z = w0 * px[0].z + w1 * px[1].z + w2 * px[2].z;
-                    let k = (y as u32 * w + x as u32) as usize;
-                    if z > depth[k] {
-                        depth[k] = z;
-                        let shade = corner_normals.map_or(face_shade, |c| {
-                            let n = w0 * c[0] + w1 * c[1] + w2 * c[2];
-                            n.try_normalize(1e-12).map_or(face_shade, lambert)
-                        });
-                        let c = col.map(|v| (255.0 * (v * shade).clamp(0.0, 1.0)) as u8);
-                        img.put_pixel(x as u32, y as u32, image::Rgb(c));
-                    }
+    // To normalised device coordinates: x and y across the image at `scale` pixels a
+    // metre, the depth from the nearest point (largest view z) to the farthest.
+    let (sx, sy) = (2.0 * scale / w as f32, 2.0 * scale / h as f32);
+    let dz = (hi.z - lo.z).max(1e-6) * 1.02;
+    let row = |r: Vec3, k: f32, offset: f32| [k * r.x, k * r.y, k * r.z, offset];
+    // The light is fixed in the view (up, right and towards the viewer): in the world,
+    // the rotation's transpose of it.
+    let light_view = Vec3::new(0.3, 0.5, 1.0).normalize();
+    let light = rows[0] * light_view.x + rows[1] * light_view.y + rows[2] * light_view.z;
+    let params = |colour: [f32; 3]| DrawParams {
+        row_x: row(rows[0], sx, -sx * centre.x),
+        row_y: row(rows[1], sy, -sy * centre.y),
+        row_z: row(rows[2], -1.0 / dz, (hi.z + 0.01 * dz) / dz),
+        light: [light.x, light.y, light.z, 0.0],
+        colour: [colour[0], colour[1], colour[2], 1.0],
+        shading: [0.25, 0.75, 0.0, 0.0],
+    };
+    // Per mesh: vertices with their file's normals (smooth), or three per triangle with
+    // its face normal (flat).
+    let buffers: Vec<Buffers> = meshes
+        .iter()
+        .map(|(m, normals)| {
+            let (tris, _) = m.triangulated();
+            let v4 = |p: Vec3| [p.x, p.y, p.z, 0.0];
+            if normals.len() == m.positions.len() {
+                (m.positions.iter().map(|&p| v4(p)).collect(), normals.iter().map(|&n| v4(n)).collect(), tris)
+            } else {
+                let mut out = (Vec::new(), Vec::new(), Vec::new());
+                for t in tris {
+                    let [a, b, c] = t.map(|v| m.positions[v as usize]);
+                    let n = (b - a).cross(&(c - a)).try_normalize(1e-12).unwrap_or_else(Vec3::zeros);
+                    let k = out.0.len() as u32;
+                    out.0.extend([v4(a), v4(b), v4(c)]);
+                    out.1.extend([v4(n); 3]);
+                    out.2.push([k, k + 1, k + 2]);
                 }
+                out
             }
-        }
-    }
+        })
+        .collect();
+    let draws: Vec<DrawMesh<'_>> = buffers
+        .iter()
+        .enumerate()
+        .map(|(mi, (positions, normals, triangles))| DrawMesh {
+            params: params(COLOURS[mi % COLOURS.len()]),
+            positions,
+            normals,
+            triangles,
+        })
+        .collect();
+    let background = [245, 245, 245, 255];
+    let rgba = if args.gpu {
+        let ctx = nuno_gpu::GpuContext::new().context("--gpu")?;
+        let kernel = nuno_gpu::DrawKernel::new(&ctx)?;
+        kernel.run(&ctx, &draws, w, h, background)?
+    } else {
+        let mut image = Image::new(w, h, background);
+        nuno_shaders::cpu::draw(&draws, &mut image);
+        image.rgba
+    };
+    let img = image::RgbImage::from_fn(w, h, |x, y| {
+        let [r, g, b, _] = rgba[(y * w + x) as usize];
+        image::Rgb([r, g, b])
+    });
     if let Some(dir) = args.out.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     img.save(&args.out).with_context(|| format!("writing {}", args.out.display()))?;
-    println!("wrote {} ({w}×{h})", args.out.display());
+    println!("wrote {} ({w}×{h}{})", args.out.display(), if args.gpu { ", on the GPU" } else { "" });
     Ok(())
 }

@@ -61,6 +61,7 @@ fn errors_name_the_problem() {
     for (args, says) in [
         (["--height", "100000"], "--height 100000 must be 16 to 4096 pixels"),
         (["--view", "inf"], "--view \"inf\": an azimuth must be a finite number of degrees"),
+        (["--gpu", "--height=3000"], "the GPU draws at most 2048 pixels a side"),
     ] {
         let png = tri.with_extension("png");
         let o = nuno().arg("render").arg(&tri).args(args).arg("--out").arg(&png).output().expect("runs");
@@ -173,6 +174,20 @@ fn simulate_writes_coarse_and_detail_frames_and_render_draws_them() {
     let (png, flat) = (render("frame.png", &[]), render("frame_flat.png", &["--flat"]));
     let read = |p: &std::path::Path| std::fs::read(p).expect("png written");
     assert_ne!(read(&png), read(&flat), "smooth and flat shading differ");
+    // `--gpu` draws the same frame with `draw.wgsl`: the same image but for pixels on
+    // triangle edges (the rasteriser's fill rule) and rounding.
+    if nuno_gpu::require_gpu("render --gpu").is_some() {
+        for (cpu, args) in [(&png, &["--gpu"][..]), (&flat, &["--gpu", "--flat"][..])] {
+            let gpu = render("frame_gpu.png", args);
+            let (a, b) = (image::open(cpu).expect("png").to_rgb8(), image::open(&gpu).expect("png").to_rgb8());
+            assert_eq!(a.dimensions(), b.dimensions());
+            let differ =
+                a.pixels().zip(b.pixels()).filter(|(p, q)| p.0.iter().zip(q.0).any(|(x, y)| x.abs_diff(y) > 2)).count();
+            let n = (a.width() * a.height()) as usize;
+            eprintln!("render {args:?}: {differ} of {n} pixels differ from the CPU's by more than 2/255");
+            assert!(differ * 100 <= n, "{args:?}: {differ} of {n} pixels differ");
+        }
+    }
     // The speed–accuracy knobs: a coarser cage and fewer segments per edge, counted in
     // the garment's line.
     let counts = |extra: &[&str]| {

@@ -15,7 +15,9 @@
 //!
 //! The CPU builds the tessellation and the PN control points and decides the heights
 //! (the wrinkle step); [`GpuSurface`] evaluates the surface, displaces it (eq. 2) and
-//! blends the shading normals (M13) on the device, every frame.
+//! blends the shading normals (M13) on the device, every frame. [`DrawKernel`] draws
+//! a surface: `draw.wgsl`'s fragment stage lights each pixel with the interpolated
+//! shading normal, against the CPU twin `nuno_shaders::cpu::draw`.
 //!
 //! ```
 //! use nuno_gpu::{GpuContext, GpuSurface};
@@ -57,12 +59,14 @@
 mod context;
 mod dispatch;
 mod displace;
+mod draw;
 mod pn_eval;
 mod shade;
 mod surface;
 
 pub use context::{GpuContext, GpuError, require_gpu};
 pub use displace::DisplaceKernel;
+pub use draw::{DrawKernel, MAX_DRAW_PX};
 pub use pn_eval::{PnEvalInputs, PnEvalKernel};
 pub use shade::{ShadeInputs, ShadeKernel};
 pub use surface::GpuSurface;
