@@ -162,15 +162,18 @@ pub fn draw(meshes: &[DrawMesh<'_>], image: &mut Image) {
             [(dot(p.row_x) + 1.0) * 0.5 * w, (1.0 - dot(p.row_y)) * 0.5 * h, dot(p.row_z)]
         };
         for tri in mesh.triangles {
-            let Some(corners) =
-                tri.iter().map(|&v| mesh.positions.get(v as usize).copied()).collect::<Option<Vec<_>>>()
+            let corner = |of: &[GpuVec4], k: usize| of.get(tri[k] as usize).copied();
+            let (Some(c0), Some(c1), Some(c2)) =
+                (corner(mesh.positions, 0), corner(mesh.positions, 1), corner(mesh.positions, 2))
             else {
                 continue;
             };
-            let Some(normals) = tri.iter().map(|&v| mesh.normals.get(v as usize).copied()).collect::<Option<Vec<_>>>()
+            let (Some(n0), Some(n1), Some(n2)) =
+                (corner(mesh.normals, 0), corner(mesh.normals, 1), corner(mesh.normals, 2))
             else {
                 continue;
             };
+            let (corners, normals) = ([c0, c1, c2], [n0, n1, n2]);
             let q = [to_px(corners[0]), to_px(corners[1]), to_px(corners[2])];
             let area = (q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[2][0] - q[0][0]) * (q[1][1] - q[0][1]);
             if !(area.abs() > 1e-12) {

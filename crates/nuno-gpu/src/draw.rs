@@ -93,11 +93,14 @@ impl DrawKernel {
         }
         for (k, m) in meshes.iter().enumerate() {
             let n = m.positions.len();
-            if m.normals.len() != n || m.triangles.iter().flatten().any(|&v| v as usize >= n) {
+            if m.normals.len() != n {
                 return Err(GpuError::Mismatch(format!(
-                    "draw: mesh {k} has {n} positions, {} normals and a corner out of range or not",
+                    "draw: mesh {k} has {n} positions and {} normals",
                     m.normals.len()
                 )));
+            }
+            if let Some(t) = m.triangles.iter().position(|t| t.iter().any(|&v| v as usize >= n)) {
+                return Err(GpuError::Mismatch(format!("draw: mesh {k}'s triangle {t} names a vertex past its {n}")));
             }
         }
         let dev = &ctx.device;
