@@ -62,8 +62,9 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
             Err(e) => return Err(e).with_context(|| format!("--view {d:?}")),
         },
     };
-    // The image and its depth buffer hold w × h ≤ 4h² pixels, 13 bytes each: 4096 keeps
-    // them under 1 GB (a height of 10⁵ aborted on a 30 GB image).
+    // The image, its depth and its inside distances, and the PNG's pixels hold
+    // w × h ≤ 4h² pixels, 15 bytes each: 4096 keeps them near 1 GB at most (a height of
+    // 10⁵ aborted on a 30 GB image).
     if !(16..=MAX_HEIGHT_PX).contains(&args.height) {
         bail!("--height {} must be 16 to {MAX_HEIGHT_PX} pixels", args.height);
     }
