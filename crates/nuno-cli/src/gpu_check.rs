@@ -1,6 +1,8 @@
 //! `nuno gpu-check`: the geometric part of the surface stage (PN evaluation, eq. 2,
 //! shading normals) run on the GPU beside the CPU pipeline, frame by frame, and
-//! compared with the CPU's detail surface.
+//! compared with the CPU's detail surface; every few frames the GPU's surface is also
+//! drawn on the GPU (`draw.wgsl`) and compared pixel by pixel with the CPU's surface
+//! drawn by the CPU (the shader's twin).
 
 use std::path::PathBuf;
 
@@ -9,7 +11,10 @@ use nuno::Scene;
 use nuno::body::bvh::Bvh;
 use nuno::mesh::Vec3;
 use nuno::{MotionSource, SceneParams, Stage};
-use nuno_gpu::{GpuContext, GpuSurface};
+use nuno_gpu::{DrawKernel, GpuContext, GpuSurface};
+use nuno_shaders::cpu::{DrawMesh, Image};
+
+use crate::render::View;
 
 #[derive(clap::Args)]
 pub(crate) struct GpuCheckArgs {
@@ -29,7 +34,22 @@ pub(crate) struct GpuCheckArgs {
     /// Largest difference allowed in a shading normal's components.
     #[arg(long, default_value_t = 1e-4)]
     normal_tolerance: f32,
+    /// Draw and compare every Nth frame (0: never), 320 pixels high.
+    #[arg(long, default_value_t = 10)]
+    draw_every: u32,
+    /// Largest share of the drawn pixels (those more than 0.05 px inside their
+    /// triangle) allowed to differ by more than 2/255: pushed vertices, which the GPU's
+    /// eq. 2 does not push, move a few triangles.
+    #[arg(long, default_value_t = 0.02)]
+    pixel_tolerance: f64,
 }
+
+/// How high the compared drawings are (px).
+const DRAW_HEIGHT_PX: u32 = 320;
+
+/// How far inside its triangle a pixel's centre must lie (px) to be compared: the
+/// rasteriser's fill rule decides centres on an edge.
+const DRAW_INSIDE_PX: f32 = 0.05;
 
 /// One garment's comparison over the run.
 #[derive(Default)]
@@ -46,6 +66,8 @@ struct Compared {
     skipped_positions: usize,
     skipped_normals: usize,
     gpu_s: f64,
+    /// Drawn pixels compared, and those differing by more than 2/255.
+    pixels: (usize, usize),
 }
 
 pub(crate) fn run(args: &GpuCheckArgs) -> anyhow::Result<()> {
@@ -59,7 +81,11 @@ pub(crate) fn run(args: &GpuCheckArgs) -> anyhow::Result<()> {
             bail!("{name} {t}: must be a finite, non-negative difference");
         }
     }
+    if !(0.0..=1.0).contains(&args.pixel_tolerance) {
+        bail!("--pixel-tolerance {}: must be a share from 0 to 1", args.pixel_tolerance);
+    }
     let ctx = GpuContext::new().context("gpu-check needs a GPU adapter (a software one will do)")?;
+    let drawer = DrawKernel::new(&ctx)?;
     let mut scene = build_scene(args)?;
     let mut gpus = Vec::new();
     let mut compared = Vec::new();
@@ -76,7 +102,7 @@ pub(crate) fn run(args: &GpuCheckArgs) -> anyhow::Result<()> {
     let (mut pushed, mut near_pushed) = (Vec::new(), Vec::new());
     let mut cpu_s = 0.0;
     let bar = crate::progress(u64::from(args.frames), "gpu-check");
-    for _ in 0..args.frames {
+    for frame in 0..args.frames {
         let stats = scene.step(1.0 / 60.0)?;
         cpu_s += stats.stage_s(Stage::Surface) + stats.stage_s(Stage::Normals);
         for (g, (gpu, c)) in scene.garments().iter().zip(gpus.iter_mut().zip(&mut compared)) {
@@ -111,6 +137,11 @@ pub(crate) fn run(args: &GpuCheckArgs) -> anyhow::Result<()> {
                 }
             }
             c.frames += 1;
+            if args.draw_every > 0 && frame % args.draw_every == 0 {
+                let (gpu_px, cpu_px) = draw_both(&ctx, &drawer, ds, &surface, &normals)?;
+                c.pixels.0 += gpu_px;
+                c.pixels.1 += cpu_px;
+            }
         }
         bar.inc(1);
     }
@@ -120,6 +151,16 @@ pub(crate) fn run(args: &GpuCheckArgs) -> anyhow::Result<()> {
     let mut failed = false;
     for c in &compared {
         let frames = f64::from(c.frames.max(1));
+        let differ = c.pixels.1 as f64 / c.pixels.0.max(1) as f64;
+        println!(
+            "  {}: drawn on the GPU against the CPU every {} frames: {} of {} pixels differ by more than 2/255 ({:.2}%)",
+            c.name,
+            args.draw_every,
+            c.pixels.1,
+            c.pixels.0,
+            100.0 * differ
+        );
+        failed |= differ > args.pixel_tolerance;
         println!(
             "  {}: {} detail vertices, {} frames; positions within {:.1e} m, normals within {:.1e}; left out per frame: {:.1} pushed vertices (positions), {:.1} with a pushed neighbour (normals); GPU {:.3} ms/frame (upload, three kernels, read-back)",
             c.name,
@@ -138,10 +179,54 @@ pub(crate) fn run(args: &GpuCheckArgs) -> anyhow::Result<()> {
         1e3 * cpu_s / f64::from(args.frames.max(1))
     );
     if failed {
-        bail!("GPU and CPU surfaces differ beyond {} m / {} (normals)", args.position_tolerance, args.normal_tolerance);
+        bail!(
+            "GPU and CPU surfaces differ beyond {} m / {} (normals) / {} of the drawn pixels",
+            args.position_tolerance,
+            args.normal_tolerance,
+            args.pixel_tolerance
+        );
     }
-    println!("GPU matches CPU within {} m and {} (normals)", args.position_tolerance, args.normal_tolerance);
+    println!(
+        "GPU matches CPU within {} m and {} (normals), drawn within {} of the pixels",
+        args.position_tolerance, args.normal_tolerance, args.pixel_tolerance
+    );
     Ok(())
+}
+
+/// The GPU's surface (`surface`: two words per vertex, the displaced position first;
+/// `normals`) drawn on the GPU, and the CPU pipeline's drawn by the twin, in the same
+/// front view of the CPU's surface: the pixels compared and those differing by more
+/// than 2/255.
+fn draw_both(
+    ctx: &GpuContext,
+    drawer: &DrawKernel,
+    ds: &nuno::GarmentSurface,
+    surface: &[[f32; 4]],
+    normals: &[[f32; 4]],
+) -> anyhow::Result<(usize, usize)> {
+    let view = View::fit(ds.positions().iter().copied(), 0.0, DRAW_HEIGHT_PX);
+    let params = view.params([0.85, 0.72, 0.62]);
+    let gpu_positions: Vec<[f32; 4]> = surface.iter().step_by(2).copied().collect();
+    let v4 = |p: &Vec3| [p.x, p.y, p.z, 0.0];
+    let cpu_positions: Vec<[f32; 4]> = ds.positions().iter().map(v4).collect();
+    let cpu_normals: Vec<[f32; 4]> = ds.normals().iter().map(v4).collect();
+    let triangles = ds.indices();
+    let background = [245, 245, 245, 255];
+    let on_gpu = DrawMesh { params, positions: &gpu_positions, normals, triangles };
+    let gpu = drawer.run(ctx, &[on_gpu], view.width, view.height, background)?;
+    let mut cpu = Image::new(view.width, view.height, background);
+    nuno_shaders::cpu::draw(
+        &[DrawMesh { params, positions: &cpu_positions, normals: &cpu_normals, triangles }],
+        &mut cpu,
+    );
+    let (mut compared, mut differ) = (0, 0);
+    for (k, g) in gpu.iter().enumerate() {
+        if cpu.inside_px[k] > DRAW_INSIDE_PX {
+            compared += 1;
+            differ += usize::from(g.iter().zip(&cpu.rgba[k]).any(|(a, b)| a.abs_diff(*b) > 2));
+        }
+    }
+    Ok((compared, differ))
 }
 
 /// The largest component difference between a GPU word and a CPU vector.

@@ -1,6 +1,6 @@
 //! `nuno gpu-check` end to end: the GPU's surface (PN evaluation, eq. 2, shading
 //! normals) against the CPU pipeline's on the embedded try-on scene and on a real
-//! garment and clip. Skips without an adapter; fails without one under
+//! garment and clip, and drawn (`draw.wgsl` against its twin). Skips without an adapter; fails without one under
 //! `NUNO_REQUIRE_GPU=1`.
 
 use std::process::Command;
@@ -22,6 +22,7 @@ fn the_gpu_surface_matches_the_cpu_pipeline_on_the_embedded_scene() {
         return;
     };
     assert!(out.contains("long skirt: 17352 detail vertices, 20 frames"), "{out}");
+    assert!(out.contains("long skirt: drawn on the GPU against the CPU every 10 frames"), "{out}");
     assert!(out.contains("GPU matches CPU"), "{out}");
 }
 
@@ -33,6 +34,7 @@ fn the_gpu_surface_matches_the_cpu_pipeline_on_real_pants() {
         ["--frames", "70", "--garment", garment.to_str().expect("utf-8"), "--clip", clip.to_str().expect("utf-8")];
     let Some(out) = gpu_check("the_gpu_surface_matches_the_cpu_pipeline_on_real_pants", &args) else { return };
     assert!(out.contains("pants_on_female: 13430 detail vertices, 70 frames"), "{out}");
+    assert!(out.contains("pants_on_female: drawn on the GPU against the CPU every 10 frames"), "{out}");
     assert!(out.contains("GPU matches CPU"), "{out}");
 }
 
@@ -61,4 +63,7 @@ fn the_tolerance_decides_the_exit_status() {
     let out = run(&["--frames", "5", "--position-tolerance=-1"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--position-tolerance"), "names the option");
+    let out = run(&["--frames", "5", "--pixel-tolerance", "2"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--pixel-tolerance 2: must be a share"), "names the option");
 }
