@@ -12,6 +12,7 @@
 
 pub mod cpu;
 pub mod layout;
+pub mod view;
 
 /// One WGSL kernel: its source and entry point.
 #[derive(Clone, Copy, Debug)]

@@ -13,8 +13,7 @@ use nuno::mesh::Vec3;
 use nuno::{MotionSource, SceneParams, Stage};
 use nuno_gpu::{DrawKernel, GpuContext, GpuSurface};
 use nuno_shaders::cpu::{DrawMesh, Image};
-
-use crate::render::View;
+use nuno_shaders::view::View;
 
 #[derive(clap::Args)]
 pub(crate) struct GpuCheckArgs {
@@ -204,7 +203,7 @@ fn draw_both(
     surface: &[[f32; 4]],
     normals: &[[f32; 4]],
 ) -> anyhow::Result<(usize, usize)> {
-    let view = View::fit(ds.positions().iter().copied(), 0.0, DRAW_HEIGHT_PX);
+    let view = View::fit(ds.positions().iter().map(|p| [p.x, p.y, p.z]), 0.0, DRAW_HEIGHT_PX);
     let params = view.params([0.85, 0.72, 0.62]);
     let gpu_positions: Vec<[f32; 4]> = surface.iter().step_by(2).copied().collect();
     let v4 = |p: &Vec3| [p.x, p.y, p.z, 0.0];

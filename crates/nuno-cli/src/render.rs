@@ -14,7 +14,7 @@ use nuno::mesh::obj::{ObjReadOptions, read_obj};
 use nuno::mesh::ply::{PlyReadOptions, read_ply};
 use nuno::mesh::{MeshError, MeshFormat};
 use nuno_shaders::cpu::{DrawMesh, Image};
-use nuno_shaders::layout::DrawParams;
+use nuno_shaders::view::View;
 
 #[derive(clap::Args)]
 pub(crate) struct RenderArgs {
@@ -79,7 +79,8 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         let normals = if args.flat { Vec::new() } else { vertex_normals };
         meshes.push((mesh, normals));
     }
-    let view = View::fit(meshes.iter().flat_map(|(m, _)| m.positions.iter().copied()), azimuth, args.height);
+    let view =
+        View::fit(meshes.iter().flat_map(|(m, _)| m.positions.iter().map(|p| [p.x, p.y, p.z])), azimuth, args.height);
     let (w, h) = (view.width, view.height);
     if args.gpu && w.max(h) > nuno_gpu::MAX_DRAW_PX {
         bail!(
@@ -140,66 +141,4 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     img.save(&args.out).with_context(|| format!("writing {}", args.out.display()))?;
     println!("wrote {} ({w}×{h}{})", args.out.display(), if args.gpu { ", on the GPU" } else { "" });
     Ok(())
-}
-
-/// An orthographic view framing some points: the image's size and `draw.wgsl`'s
-/// parameters for it.
-pub(crate) struct View {
-    /// The view's rotation, row by row.
-    rows: [Vec3; 3],
-    /// The framed points' centre in the view (m).
-    centre: Vec3,
-    /// Pixels a metre.
-    scale: f32,
-    /// The nearest point's view depth (m) and the depth range (m).
-    near: f32,
-    range: f32,
-    /// Pixels across and down.
-    pub(crate) width: u32,
-    pub(crate) height: u32,
-}
-
-impl View {
-    /// The view from `azimuth` (degrees about Y, 0 looking along −Z; NaN: from the top,
-    /// looking down −Y) that frames `points` `height` pixels high with a 5% border, as
-    /// wide as they are (16 px to four times the height).
-    pub(crate) fn fit(points: impl Iterator<Item = Vec3>, azimuth: f32, height: u32) -> View {
-        let (c, s) = (azimuth.to_radians().cos(), azimuth.to_radians().sin());
-        let rows: [Vec3; 3] = if azimuth.is_nan() {
-            [Vec3::x(), -Vec3::z(), Vec3::y()]
-        } else {
-            [Vec3::new(c, 0.0, -s), Vec3::y(), Vec3::new(s, 0.0, c)]
-        };
-        let (mut lo, mut hi) = (Vec3::repeat(f32::MAX), Vec3::repeat(f32::MIN));
-        for p in points {
-            let q = Vec3::new(rows[0].dot(&p), rows[1].dot(&p), rows[2].dot(&p));
-            lo = lo.inf(&q);
-            hi = hi.sup(&q);
-        }
-        let span = (hi - lo).xy().max().max(1e-6) * 1.05;
-        let width = ((hi.x - lo.x) / (hi.y - lo.y).max(1e-6) * height as f32).clamp(16.0, 4.0 * height as f32) as u32;
-        let range = (hi.z - lo.z).max(1e-6) * 1.02;
-        View { rows, centre: (lo + hi) * 0.5, scale: height as f32 / span, near: hi.z, range, width, height }
-    }
-
-    /// `draw.wgsl`'s parameters for a mesh of `colour`: world to normalised device
-    /// coordinates (x and y at the view's scale, the depth from just before the
-    /// nearest point, 0, to just past the farthest, 1), the light fixed in the view (up,
-    /// right and towards the viewer), ambient 0.25 and diffuse 0.75.
-    pub(crate) fn params(&self, colour: [f32; 3]) -> DrawParams {
-        let rows = self.rows;
-        let (sx, sy) = (2.0 * self.scale / self.width as f32, 2.0 * self.scale / self.height as f32);
-        let row = |r: Vec3, k: f32, offset: f32| [k * r.x, k * r.y, k * r.z, offset];
-        // In the world: the rotation's transpose of the view's light.
-        let l = Vec3::new(0.3, 0.5, 1.0).normalize();
-        let light = rows[0] * l.x + rows[1] * l.y + rows[2] * l.z;
-        DrawParams {
-            row_x: row(rows[0], sx, -sx * self.centre.x),
-            row_y: row(rows[1], sy, -sy * self.centre.y),
-            row_z: row(rows[2], -1.0 / self.range, (self.near + 0.01 * self.range) / self.range),
-            light: [light.x, light.y, light.z, 0.0],
-            colour: [colour[0], colour[1], colour[2], 1.0],
-            shading: [0.25, 0.75, 0.0, 0.0],
-        }
-    }
 }

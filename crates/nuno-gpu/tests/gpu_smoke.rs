@@ -219,33 +219,6 @@ fn the_chained_surface_matches_the_cpu_surface_stage() {
     assert!(gpu.run(&ctx, &pn, &[0.0; 3], &mut surface, &mut normals).is_err(), "too few heights");
 }
 
-/// An orthographic front view (looking along −z, y up) that fits `points` into a
-/// `width` × `height` image with a 5% border, depth from the nearest point (0) to the
-/// farthest (1).
-fn front_view(points: &[[f32; 4]], width: u32, height: u32) -> nuno_shaders::layout::DrawParams {
-    let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
-    for p in points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    let c = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
-    // The same scale on both axes (pixels are square).
-    let half = 1.05 * 0.5 * ((hi[0] - lo[0]) / width as f32).max((hi[1] - lo[1]) / height as f32);
-    let (sx, sy) = (1.0 / (half * width as f32), 1.0 / (half * height as f32));
-    let dz = (hi[2] - lo[2]).max(1e-6) * 1.02;
-    nuno_shaders::layout::DrawParams {
-        row_x: [sx, 0.0, 0.0, -sx * c[0]],
-        row_y: [0.0, sy, 0.0, -sy * c[1]],
-        // Nearer the viewer (larger z) is smaller depth.
-        row_z: [0.0, 0.0, -1.0 / dz, (hi[2] + 0.01 * dz) / dz],
-        light: [0.3 / 1.1576, 0.5 / 1.1576, 1.0 / 1.1576, 0.0],
-        colour: [0.85, 0.72, 0.62, 1.0],
-        shading: [0.25, 0.75, 0.0, 0.0],
-    }
-}
-
 /// How far inside its triangle a pixel's centre must lie (px) for the GPU and its twin
 /// to be compared there.
 const INSIDE_PX: f32 = 0.05;
@@ -258,13 +231,10 @@ fn the_drawn_surface_matches_the_cpu_twin() {
     let Wrinkled { tess, wrinkles, .. } = skirt_wrinkled();
     let positions: Vec<[f32; 4]> = wrinkles.positions().iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
     let normals: Vec<[f32; 4]> = wrinkles.normals().iter().map(|n| [n.x, n.y, n.z, 0.0]).collect();
-    let (w, h) = (480, 640);
-    let mesh = DrawMesh {
-        params: front_view(&positions, w, h),
-        positions: &positions,
-        normals: &normals,
-        triangles: tess.indices(),
-    };
+    let view = nuno_shaders::view::View::fit(positions.iter().map(|p| [p[0], p[1], p[2]]), 0.0, 640);
+    let (w, h) = (view.width, view.height);
+    let params = view.params([0.85, 0.72, 0.62]);
+    let mesh = DrawMesh { params, positions: &positions, normals: &normals, triangles: tess.indices() };
     let background = [245, 245, 245, 255];
     let kernel = nuno_gpu::DrawKernel::new(&ctx).expect("pipeline builds");
     let gpu = kernel.run(&ctx, &[mesh], w, h, background).expect("drawn");
