@@ -96,30 +96,25 @@ fn run(clip: &str, garment: &str, seconds: f64) -> Outcome {
         let (within, compressed) = ds.compressed_edge_lengths(0.03, 0.05);
         o.compressed_edges += compressed;
         o.compressed_within_5pct += within;
-        // Flicker where the coarse cloth is still (corners moved < 1 mm this frame).
+        // Flicker where the coarse cloth is still (corners moved < 1 mm this frame), and
+        // where it moved rigidly (that rotation taken out of last frame's normals).
         if !last_normals.is_empty() {
+            let angle = |n0: Vec3, n1: Vec3| f64::from(n0.dot(&n1).clamp(-1.0, 1.0).acos().to_degrees());
             for (t, tri) in tess.triangles().iter().enumerate() {
-                if tri.iter().any(|&v| (x[v as usize] - last_coarse[v as usize]).norm() > 1e-3) {
-                    continue;
-                }
-                for &d in tess.triangle_grid(t) {
-                    let (n0, n1) = (last_normals[d as usize], ds.normals()[d as usize]);
-                    o.flicker_deg.0 += f64::from(n0.dot(&n1).clamp(-1.0, 1.0).acos().to_degrees());
-                    o.flicker_deg.1 += 1;
-                }
-            }
-        }
-        if !last_normals.is_empty() {
-            for (t, tri) in tess.triangles().iter().enumerate() {
+                let still = tri.iter().all(|&v| (x[v as usize] - last_coarse[v as usize]).norm() <= 1e-3);
                 let [a, b, c] = tri.map(|v| v as usize);
                 let ring = tri.iter().flat_map(|&v| &coarse_ring[v as usize]).map(|&v| v as usize);
-                let Some(r) = rigid_motion([a, b, c], ring, &last_coarse, &x) else {
-                    continue;
-                };
+                let rigid = rigid_motion([a, b, c], ring, &last_coarse, &x);
                 for &d in tess.triangle_grid(t) {
-                    let (n0, n1) = (r.apply(last_normals[d as usize]), ds.normals()[d as usize]);
-                    o.rigid_flicker_deg.0 += f64::from(n0.dot(&n1).clamp(-1.0, 1.0).acos().to_degrees());
-                    o.rigid_flicker_deg.1 += 1;
+                    let (n0, n1) = (last_normals[d as usize], ds.normals()[d as usize]);
+                    if still {
+                        o.flicker_deg.0 += angle(n0, n1);
+                        o.flicker_deg.1 += 1;
+                    }
+                    if let Some(r) = &rigid {
+                        o.rigid_flicker_deg.0 += angle(r.apply(n0), n1);
+                        o.rigid_flicker_deg.1 += 1;
+                    }
                 }
             }
         }
