@@ -745,7 +745,9 @@ impl Wrinkles {
             if tess.face_edges(f).iter().all(|&e| self.base_stretched[e as usize]) {
                 stats.flattened_faces += 1;
                 for &d in tess.face_interior(f) {
-                    self.h[d as usize] = floor_of(d as usize);
+                    let d = d as usize;
+                    self.h[d] = floor_of(d);
+                    self.positions[d] = displaced(d, &self.h);
                 }
                 for &e in tess.face_edges(f) {
                     self.edge_flat[e as usize] += 1;
@@ -757,7 +759,9 @@ impl Wrinkles {
                 tess.edge_chain(e, &mut self.chain);
                 let m = self.chain.len() - 1;
                 for &d in &self.chain[1..m] {
-                    self.h[d as usize] = floor_of(d as usize);
+                    let d = d as usize;
+                    self.h[d] = floor_of(d);
+                    self.positions[d] = displaced(d, &self.h);
                 }
             }
         }
@@ -768,12 +772,13 @@ impl Wrinkles {
         // come back metres high when the cloth opens again (measured on the strip
         // collapsed to a line for 4 s: heights of 6.6 m, a detail vertex 4.4 m away one
         // frame after it reopened).
+        // (`positions` has followed every height since M12 began.)
         for d in 0..nd {
             if !(pn[d].norm_squared() >= 0.25) {
                 self.h[d] = floor_of(d);
+                self.positions[d] = displaced(d, &self.h);
                 stats.without_normal += 1;
             }
-            self.positions[d] = displaced(d, &self.h);
         }
         if let Some(ratio) = params.min_area_ratio {
             let pinned = |d: usize| params.pin_coarse && d < tess.n_coarse();
