@@ -110,6 +110,25 @@ fn makehuman_garment(file: &str) -> anyhow::Result<nuno::mesh::PolyMesh> {
     Ok(nuno::mesh::obj::read_obj(&path, opts)?.0)
 }
 
+/// A drawing area of an SVG chart.
+type Page<'a> = plotters::drawing::DrawingArea<plotters::prelude::SVGBackend<'a>, plotters::coord::Shift>;
+/// A page of the charts: a white SVG of `size` pixels at `path` with `title` (in a
+/// `font` px sans-serif) across its top 40 px; returns the page, to present when drawn,
+/// and the area under the title.
+fn titled_svg<'a>(
+    path: &'a std::path::Path,
+    size: (u32, u32),
+    title: &str,
+    font: u32,
+) -> anyhow::Result<(Page<'a>, Page<'a>)> {
+    use plotters::prelude::*;
+    let root = SVGBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (head, body) = root.split_vertically(40);
+    head.draw_text(title, &TextStyle::from(("sans-serif", font).into_font()), (10, 12))?;
+    Ok((root, body))
+}
+
 fn main() -> anyhow::Result<()> {
     let command = Args::parse().command;
     // Zero runs would write tables of NaN medians that look like results.

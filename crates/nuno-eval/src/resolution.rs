@@ -144,13 +144,11 @@ fn chart(path: &Path, points: &[Point]) -> anyhow::Result<()> {
     // The tessellation sweep's 6 segments are the cage sweep's ×1 again (one run
     // against the median of three): charted once.
     let points: Vec<&Point> = points.iter().filter(|p| p.cage_sweep || !p.setting.ends_with("n = 6")).collect();
-    let root = SVGBackend::new(path, (1500, 600)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let (title, body) = root.split_vertically(40);
-    title.draw_text(
+    let (root, body) = crate::titled_svg(
+        path,
+        (1500, 600),
         "Speed against accuracy on CMU 02_01: each setting's garment time per frame (coarse + surface, one core) against what it misses; filled: cage densities (n = 6), hollow: tessellation levels (the default cage); lines: Pareto fronts; dashed: 60 and 30 fps budgets",
-        &TextStyle::from(("sans-serif", 14).into_font()),
-        (10, 12),
+        14,
     )?;
     let panels = body.split_evenly((1, 2));
     let ms_max = points.iter().map(|p| p.ms).fold(40.0f64, f64::max) * 1.2;

@@ -275,13 +275,11 @@ fn bound_line(rows: &[Row], scene: SceneKind, integrator: IntegratorKind) -> Vec
 }
 
 fn chart_map(path: &Path, rows: &[Row], summary: &[Boundary]) -> anyhow::Result<()> {
-    let root = SVGBackend::new(path, (1500, 900)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let (title, body) = root.split_vertically(40);
-    title.draw_text(
+    let (root, body) = crate::titled_svg(
+        path,
+        (1500, 900),
         "Stability map: outcome per run (green stable, orange over-damped, red blew up); black: theoretical bound of the panel's integrator, grey: RK4's, blue: measured boundary",
-        &TextStyle::from(("sans-serif", 15).into_font()),
-        (10, 12),
+        15,
     )?;
     let panels = body.split_evenly((2, 3));
     let map_rows: Vec<&Row> = rows.iter().filter(|r| r.particles == MAP_PARTICLES as usize).collect();
@@ -329,13 +327,11 @@ fn chart_map(path: &Path, rows: &[Row], summary: &[Boundary]) -> anyhow::Result<
 }
 
 fn chart_particles(path: &Path, rows: &[Row]) -> anyhow::Result<()> {
-    let root = SVGBackend::new(path, (1500, 480)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let (title, body) = root.split_vertically(40);
-    title.draw_text(
+    let (root, body) = crate::titled_svg(
+        path,
+        (1500, 480),
         "Pinned swing, E = 600 N/m: outcome per run vs particle count (green stable, orange over-damped, red blew up); black: the integrator's theoretical bound, grey: RK4's",
-        &TextStyle::from(("sans-serif", 15).into_font()),
-        (10, 12),
+        15,
     )?;
     let panels = body.split_evenly((1, 3));
     let sweep: Vec<&Row> = rows
