@@ -11,6 +11,7 @@
 //! | `stability [--quick]` | the integrator × dt × stiffness × particles sweep → `docs/stability/` |
 //! | `bench [ARGS]` | criterion benches (`cargo bench --workspace`) |
 //! | `resolution [--runs N]` | cage density × tessellation level against accuracy and speed on real motion → `docs/resolution/` |
+//! | `peer [ARGS]` | nuno beside a full simulation of the garment by a peer solver (rapier-cloth-core XPBD) at several resolutions → `docs/peer/` |
 //! | `golden [--bless]` | runs the golden tests; `--bless` rewrites the goldens, deliberately |
 //! | `gpu [ARGS]` | GPU against CPU: `nuno gpu-check` (the surface stage's PN evaluation, eq. 2 and shading normals on the GPU beside the CPU pipeline, frame by frame) |
 //! | `assets` | rebuilds the committed default body from PyPI `anny==0.6.2` (needs pip and network) |
@@ -65,27 +66,14 @@ fn main() -> anyhow::Result<()> {
         }
         Some("tidy") => tidy::check(),
         Some("assets") => assets::run(),
-        Some("stability") => {
+        Some(eval @ ("stability" | "spread" | "survey" | "resolution" | "peer")) => {
+            // The evaluation harness's commands, each writing into its docs folder.
+            let out = match eval {
+                "spread" | "survey" => "docs/pipeline",
+                other => &format!("docs/{other}"),
+            };
             let mut c = cargo();
-            c.args(["run", "--release", "-p", "nuno-eval", "--", "stability", "--out", "docs/stability"]);
-            c.args(&rest);
-            run(c)
-        }
-        Some("spread") => {
-            let mut c = cargo();
-            c.args(["run", "--release", "-p", "nuno-eval", "--", "spread", "--out", "docs/pipeline"]);
-            c.args(&rest);
-            run(c)
-        }
-        Some("survey") => {
-            let mut c = cargo();
-            c.args(["run", "--release", "-p", "nuno-eval", "--", "survey", "--out", "docs/pipeline"]);
-            c.args(&rest);
-            run(c)
-        }
-        Some("resolution") => {
-            let mut c = cargo();
-            c.args(["run", "--release", "-p", "nuno-eval", "--", "resolution", "--out", "docs/resolution"]);
+            c.args(["run", "--release", "-p", "nuno-eval", "--", eval, "--out", out]);
             c.args(&rest);
             run(c)
         }
@@ -112,7 +100,7 @@ fn main() -> anyhow::Result<()> {
         }
         other => {
             eprintln!(
-                "usage: cargo xtask <ci | tidy | stability [--quick] | spread [--runs N] | survey [--seconds S] | resolution [--runs N] | bench [ARGS] | golden [--bless] | gpu [ARGS] | assets>{}",
+                "usage: cargo xtask <ci | tidy | stability [--quick] | spread [--runs N] | survey [--seconds S] | resolution [--runs N] | peer [ARGS] | bench [ARGS] | golden [--bless] | gpu [ARGS] | assets>{}",
                 other.map(|o| format!(" (unknown: {o})")).unwrap_or_default()
             );
             std::process::exit(2)

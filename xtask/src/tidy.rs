@@ -1,6 +1,8 @@
 //! The crate dependency rules of ARCHITECTURE.md, checked over `cargo metadata`.
 //!
-//! 1. Only `nuno-gpu` (and what sits on top of it) may pull in wgpu, directly or not.
+//! 1. Only `nuno-gpu` (and what sits on top of it) may pull in wgpu, directly or not;
+//!    only `nuno-eval` the peer solver (`rapier-cloth-core`), the reference it measures
+//!    nuno against, never something nuno is built on.
 //! 2. Each library crate may use only the workspace crates listed for it below: data
 //!    flows one way (body → proximity → coarse → refine → wrinkle → gpu), and sibling
 //!    stage crates do not depend on each other sideways.
@@ -31,8 +33,8 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("xtask", &[]),
 ];
 
-/// Crates that may reach wgpu.
-const GPU_ALLOWED: &[&str] = &["nuno-gpu", "nuno-cli"];
+/// Packages only some workspace crates may reach (directly or not), and those crates.
+const FENCED: &[(&str, &[&str])] = &[("wgpu", &["nuno-gpu", "nuno-cli"]), ("rapier-cloth-core", &["nuno-eval"])];
 
 pub(crate) fn check() -> anyhow::Result<()> {
     let out = super::cargo()
@@ -121,18 +123,17 @@ pub(crate) fn violations(meta: &Value) -> anyhow::Result<Vec<String>> {
         .collect();
     for &id in &members {
         let name = name_of.get(id).copied().unwrap_or_default();
-        if GPU_ALLOWED.contains(&name) {
-            continue;
-        }
         let mut seen = BTreeSet::new();
         let mut stack = vec![id];
         while let Some(n) = stack.pop() {
             if !seen.insert(n) {
                 continue;
             }
-            if name_of.get(n).copied() == Some("wgpu") {
-                problems.push(format!("{name} pulls in wgpu; only {GPU_ALLOWED:?} may"));
-                break;
+            let reached = name_of.get(n).copied().unwrap_or_default();
+            if let Some((fenced, ok)) = FENCED.iter().find(|(f, _)| *f == reached)
+                && !ok.contains(&name)
+            {
+                problems.push(format!("{name} pulls in {fenced}; only {ok:?} may"));
             }
             stack.extend(deps_of.get(n).into_iter().flatten());
         }
@@ -145,20 +146,24 @@ mod tests {
     use serde_json::json;
 
     #[test]
-    fn sideways_and_gpu_dependencies_are_caught() {
+    fn sideways_gpu_and_peer_dependencies_are_caught() {
         let meta = json!({
-            "workspace_members": ["a", "b", "c"],
+            "workspace_members": ["a", "b", "c", "e"],
             "packages": [
                 {"id": "a", "name": "nuno-coarse", "dependencies": [{"name": "nuno-proximity", "kind": null}]},
                 {"id": "b", "name": "nuno-proximity", "dependencies": [{"name": "nuno-testkit", "kind": null}]},
                 {"id": "c", "name": "nuno-testkit", "dependencies": []},
-                {"id": "w", "name": "wgpu", "dependencies": []}
+                {"id": "w", "name": "wgpu", "dependencies": []},
+                {"id": "e", "name": "nuno-eval", "dependencies": []},
+                {"id": "r", "name": "rapier-cloth-core", "dependencies": []}
             ],
             "resolve": {"nodes": [
                 {"id": "a", "deps": [{"pkg": "b", "dep_kinds": [{"kind": null}]}]},
                 {"id": "b", "deps": [{"pkg": "w", "dep_kinds": [{"kind": null}]}]},
-                {"id": "c", "deps": []},
-                {"id": "w", "deps": []}
+                {"id": "c", "deps": [{"pkg": "r", "dep_kinds": [{"kind": null}]}]},
+                {"id": "w", "deps": []},
+                {"id": "e", "deps": [{"pkg": "r", "dep_kinds": [{"kind": null}]}]},
+                {"id": "r", "deps": []}
             ]}
         });
         let p = super::violations(&meta).expect("well-formed");
@@ -166,5 +171,7 @@ mod tests {
         assert!(p.iter().any(|m| m.contains("outside [dev-dependencies]")), "{p:?}");
         assert!(p.iter().any(|m| m.contains("nuno-coarse pulls in wgpu")), "{p:?}");
         assert!(p.iter().any(|m| m.contains("nuno-proximity pulls in wgpu")), "{p:?}");
+        assert!(p.iter().any(|m| m.contains("nuno-testkit pulls in rapier-cloth-core")), "{p:?}");
+        assert!(!p.iter().any(|m| m.contains("nuno-eval pulls in")), "{p:?}");
     }
 }

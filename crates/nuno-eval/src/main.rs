@@ -2,6 +2,7 @@
 //! speed/accuracy runs). It is a binary so that sweeps run optimised while xtask itself
 //! stays a tiny debug build.
 
+mod peer;
 mod resolution;
 mod spread;
 mod stability;
@@ -68,6 +69,27 @@ enum Command {
         #[arg(long, default_value_t = 3)]
         runs: usize,
     },
+    /// nuno beside a full simulation of the garment by a peer solver
+    /// (rapier-cloth-core's XPBD) on CMU 02_01: depth, stretch and time per frame, the
+    /// peer at several resolutions (needs the shared data).
+    Peer {
+        /// Output folder (`peer.csv`, `peer.md`).
+        #[arg(long, default_value = "docs/peer")]
+        out: PathBuf,
+        /// The shared garment (a file of `garments/makehuman-on-female/`).
+        #[arg(long, default_value = "helper-skirt_on_female.obj")]
+        garment: String,
+        /// Seconds of the clip after the blend-in.
+        #[arg(long, default_value_t = 2.0)]
+        seconds: f64,
+        /// The peer's resolutions: segments per garment edge (1: the garment's own mesh).
+        #[arg(long, value_delimiter = ',', default_value = "1,2,3")]
+        levels: Vec<u32>,
+        /// The peer's substeps per 1/60 s frame, one run each (doubled, to see it
+        /// converge).
+        #[arg(long, value_delimiter = ',', default_value = "16,32")]
+        substeps: Vec<u32>,
+    },
     /// Every shared garment on every shared clip, coarse only, as modelled and fitted
     /// out of the body: frames with a tear, recoveries, restarts, depth, errors (needs
     /// the shared data).
@@ -129,6 +151,38 @@ fn titled_svg<'a>(
     Ok((root, body))
 }
 
+/// A chart of time per frame (log) against a measure, on an SVG page.
+type TimeChart<'a, 'b> = plotters::chart::ChartContext<
+    'a,
+    plotters::prelude::SVGBackend<'b>,
+    plotters::coord::cartesian::Cartesian2d<
+        plotters::coord::combinators::LogCoord<f64>,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+/// The 60 and 30 fps frame budgets, dashed and named, on a time chart reaching
+/// `ms_max` and `y_max`.
+fn draw_budgets(chart: &mut TimeChart<'_, '_>, ms_max: f64, y_max: f64) -> anyhow::Result<()> {
+    use plotters::prelude::*;
+    for (budget, name) in [(1000.0 / 60.0, "60 fps"), (1000.0 / 30.0, "30 fps")] {
+        if budget < ms_max {
+            chart.draw_series(DashedLineSeries::new(
+                [(budget, 0.0), (budget, y_max)],
+                6,
+                4,
+                RGBColor(120, 120, 120).stroke_width(1),
+            ))?;
+            chart.draw_series(std::iter::once(Text::new(
+                name,
+                (budget * 1.02, y_max * 0.97),
+                ("sans-serif", 13).into_font(),
+            )))?;
+        }
+    }
+    Ok(())
+}
+
 fn main() -> anyhow::Result<()> {
     let command = Args::parse().command;
     // Zero runs would write tables of NaN medians that look like results.
@@ -141,5 +195,8 @@ fn main() -> anyhow::Result<()> {
         Command::Spread { out, runs, offset_ms } => spread::run(&out, runs, offset_ms),
         Command::Resolution { out, seconds, runs } => resolution::run(&out, seconds, runs),
         Command::Survey { out, seconds, threads } => survey::run(&out, seconds, threads),
+        Command::Peer { out, garment, seconds, levels, substeps } => {
+            peer::run(&out, &garment, seconds, &levels, &substeps)
+        }
     }
 }

@@ -193,21 +193,7 @@ fn chart(path: &Path, points: &[Point]) -> anyhow::Result<()> {
             .x_label_formatter(&|x| format!("{x:.0}"))
             .max_light_lines(3)
             .draw()?;
-        for (budget, name) in [(1000.0 / 60.0, "60 fps"), (1000.0 / 30.0, "30 fps")] {
-            if budget < ms_max {
-                chart.draw_series(DashedLineSeries::new(
-                    [(budget, 0.0), (budget, y_max)],
-                    6,
-                    4,
-                    RGBColor(120, 120, 120).stroke_width(1),
-                ))?;
-                chart.draw_series(std::iter::once(Text::new(
-                    name,
-                    (budget * 1.02, y_max * 0.97),
-                    ("sans-serif", 13).into_font(),
-                )))?;
-            }
-        }
+        crate::draw_budgets(&mut chart, ms_max, y_max)?;
         for g in &garments {
             let mine: Vec<&Point> = points.iter().copied().filter(|p| &p.garment == g).collect();
             let c = colour(g);
