@@ -39,7 +39,10 @@
 //!    taking more of it: [`WrinkleParams::pushed_lift_share`]); `h = 0` inside coarse
 //!    faces whose edges are all stretched — judged on the PN base surface, not the
 //!    wrinkled one, which would flicker — and on a stretched edge between two such
-//!    faces. None lowers a vertex below its penetration floor. A vertex whose PN
+//!    faces. None lowers a vertex below its penetration floor. In that order a wrinkle
+//!    beside a flattened face ends in a cliff over it;
+//!    [`WrinkleParams::reconcile_flattened`] (off by default) meets the second
+//!    constraint again around the flattened vertices, held. A vertex whose PN
 //!    normal vanished (every coarse face around it collapsed) is held at its floor: no
 //!    height moves it, so nothing else would bound its height.
 //! 6. **The fold guard (ours, after M12).** Heights move vertices along the PN

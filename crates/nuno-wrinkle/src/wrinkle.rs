@@ -87,6 +87,21 @@ pub struct WrinkleParams {
     /// out the same, and the heights are the same to the bit either way
     /// (`tests/trough.rs`). False looks at every edge in every pass.
     pub skip_settled_edges: bool,
+    /// After M12's third constraint (h = 0 inside faces whose edges are all
+    /// stretched), passes of the second with the flattened vertices held, until one
+    /// changes nothing (at most 16), so no wrinkle beside a flattened face ends in a
+    /// cliff over it. False, the default, keeps the paper's order to the letter: the
+    /// third comes last. Measured on the walking long skirt (CMU 02_01, every 5th of
+    /// 120 frames) beside the peer's full simulation of it (`cargo xtask peer`): its
+    /// detail edges more than 10% over rest 9.3 → 8.0%, more than 50% over 94 → 60 a
+    /// frame; but the wrinkles beside stretched cloth come down ring by ring, and the
+    /// compressed-edge samples within 5% of rest (issue 5) fall: the walk's skirt,
+    /// pants and blouse 87.2 / 89.3 / 78.9 → 85.3 / 81.8 / 72.0%, the dance's 67.7 /
+    /// 65.6 / 63.5 → 62.7 / 57.3 / 54.2% (`tests/surface_real.rs`); the flicker where
+    /// the cloth moves rigidly 0.25 → 0.23° on the skirt. `tests/flattened.rs`: a face
+    /// pulled open among wrinkles leaves 68 edges over the limit (the longest 112% over
+    /// rest) without, none with.
+    pub reconcile_flattened: bool,
     /// `h_normal` of eq. 13 (m): heights above it shade with the deformed normal only.
     /// Default 0.004 m, about a wrinkle's amplitude on a 6-segment dress.
     pub h_normal_m: f32,
@@ -164,6 +179,7 @@ impl Default for WrinkleParams {
             pushed_lift_share: 0.65,
             length_passes: 2,
             skip_settled_edges: true,
+            reconcile_flattened: false,
             h_normal_m: 0.004,
             deficit_from_compressed: true,
             pushed_rise_despite_sign: true,
@@ -261,6 +277,9 @@ pub struct Wrinkles {
     /// Per detail vertex: when M12's edge passes last changed its height, counted in
     /// edge visits from 1 (0: not this frame).
     changed_at: Vec<u32>,
+    /// Vertices M12's third constraint flattened this frame: held by the passes that
+    /// follow it ([`WrinkleParams::reconcile_flattened`]).
+    held: Vec<bool>,
     guard: FoldGuard,
     /// The interior grid lines of every triangle, fixed with the tessellation.
     lines: GridLines,
@@ -298,6 +317,14 @@ impl GridLines {
         GridLines { nodes, starts }
     }
 }
+
+/// Most passes of M12's second constraint around the vertices its third flattened
+/// ([`WrinkleParams::reconcile_flattened`]), each looking only at edges next to a
+/// height the pass before changed; they stop at the first that changes nothing. A
+/// wrinkle beside a face pulled open comes down about a ring of detail vertices per
+/// pass: in `tests/flattened.rs`, edges over the limit after 2 / 4 / 8 / 16 passes
+/// 28 / 6 / 4 / 0 (68 without them).
+const RECONCILE_PASSES: u32 = 16;
 
 /// The largest height step eq. 11 may propose in one frame (m): 1 m, far beyond any
 /// wrinkle, only so that the unlimited variant (the paper's failure) stays finite.
@@ -386,6 +413,7 @@ impl Wrinkles {
             edge_flat: vec![0; edge_faces.len()],
             base_stretched: vec![false; edge_faces.len()],
             changed_at: vec![0; tess.n_detail()],
+            held: vec![false; tess.n_detail()],
             guard: FoldGuard::new(tess),
             lines: GridLines::new(tess),
             base_len2: vec![0.0; tess.detail_edges().len()],
@@ -661,14 +689,118 @@ impl Wrinkles {
         // changed since, would come out the same again: later passes skip it. On
         // `table1`'s skirt the first pass corrects 0–4,000 of the 32,940 detail edges
         // a frame, and the second skips 22,000–32,940 (the heights come out the same
-        // to the bit; that scene's wrinkle step, replayed, 2.10 → 2.00 ms). Visits are
-        // counted in `u32`; a tessellation too large for that is looked at in full in
-        // every pass.
+        // to the bit; that scene's wrinkle step, replayed, 2.10 → 2.00 ms).
         self.changed_at.fill(0);
+        self.held.fill(false);
+        let surface = Base { ps, pn, floor };
+        self.length_passes(tess, &surface, params, 0..params.length_passes, &mut stats);
+        // "Stretched" is judged on the PN base surface: the cloth itself is longer than
+        // rest along every edge. On the wrinkled surface (ΔLE of eq. 8 to the letter)
+        // a face whose wrinkles have just restored its length reads as stretched, is
+        // flattened, regrows, and flickers: the still compressed strip cycled by 19 mm
+        // per frame. A stretched edge between flattened faces (or a flattened face and
+        // the garment's border) is flattened with them; otherwise its vertices keep
+        // what the faces lost, and eq. 11 may never bring them down.
+        self.edge_flat.fill(0);
+        for f in 0..tess.n_faces() {
+            if tess.face_edges(f).iter().all(|&e| self.base_stretched[e as usize]) {
+                stats.flattened_faces += 1;
+                for &d in tess.face_interior(f) {
+                    let d = d as usize;
+                    self.h[d] = floor_of(d);
+                    self.positions[d] = displaced(d, &self.h);
+                    self.held[d] = true;
+                }
+                for &e in tess.face_edges(f) {
+                    self.edge_flat[e as usize] += 1;
+                }
+            }
+        }
+        for e in 0..tess.edges().len() {
+            if self.edge_flat[e] > 0 && self.edge_flat[e] == self.edge_faces[e] {
+                tess.edge_chain(e, &mut self.chain);
+                let m = self.chain.len() - 1;
+                for &d in &self.chain[1..m] {
+                    let d = d as usize;
+                    self.h[d] = floor_of(d);
+                    self.positions[d] = displaced(d, &self.h);
+                    self.held[d] = true;
+                }
+            }
+        }
+        if params.reconcile_flattened && stats.flattened_faces > 0 {
+            // The flattened vertices are held where the third constraint put them, and
+            // the second is met again around them: their neighbours come down to fit,
+            // instead of standing as cliffs over the flat faces.
+            let first = params.length_passes.max(1);
+            let just_changed = first.wrapping_mul(tess.detail_edges().len() as u32);
+            for (c, &held) in self.changed_at.iter_mut().zip(&self.held) {
+                if held {
+                    *c = just_changed;
+                }
+            }
+            let surface = Base { ps, pn, floor };
+            for pass in first..first + RECONCILE_PASSES {
+                if self.length_passes(tess, &surface, params, pass..pass + 1, &mut stats) == 0 {
+                    break;
+                }
+            }
+        }
+
+        // A vertex whose PN normal vanished (every coarse face around it has collapsed
+        // to no area) has no direction to rise along: eq. 11 keeps raising it, as no
+        // height changes a length, and nothing bounds it. Held at its floor, it cannot
+        // come back metres high when the cloth opens again (measured on the strip
+        // collapsed to a line for 4 s: heights of 6.6 m, a detail vertex 4.4 m away one
+        // frame after it reopened).
+        // (`positions` has followed every height since M12 began.)
+        for d in 0..nd {
+            if !(pn[d].norm_squared() >= 0.25) {
+                self.h[d] = floor_of(d);
+                self.positions[d] = displaced(d, &self.h);
+                stats.without_normal += 1;
+            }
+        }
+        if let Some(ratio) = params.min_area_ratio {
+            let pinned = |d: usize| params.pin_coarse && d < tess.n_coarse();
+            let floors = |d: usize| if pinned(d) { None } else { Some(floor_of(d)) };
+            let surface = Displaced { ps, pn, h: &mut self.h, positions: &mut self.positions };
+            (stats.unfolded, stats.folded_at_floor) = self.guard.run(tess, surface, ratio, floors);
+        }
+        let mut sum_h = 0.0f64;
+        for &h in &self.h {
+            stats.max_height_m = stats.max_height_m.max(h);
+            if h > 0.0 {
+                stats.raised += 1;
+            }
+            sum_h += f64::from(h);
+        }
+        stats.mean_height_m = (sum_h / nd.max(1) as f64) as f32;
+        Ok(stats)
+    }
+
+    /// M12's second constraint, over `passes` (numbered on from earlier calls in the
+    /// frame, for the skip of settled edges): no detail edge longer than its limit
+    /// ([`WrinkleParams::stretch_allowance`]). Pinned coarse vertices and held ones
+    /// ([`Wrinkles::held`]) do not move; no vertex goes below its floor. `positions`
+    /// follows every height it changes. Returns the edges it corrected.
+    fn length_passes(
+        &mut self,
+        tess: &Tessellation,
+        base: &Base<'_>,
+        params: &WrinkleParams,
+        passes: std::ops::Range<u32>,
+        stats: &mut WrinkleStats,
+    ) -> usize {
+        let Base { ps, pn, floor } = *base;
+        let mut corrected = 0;
+        let floor_of = |d: usize| if floor.is_empty() { 0.0 } else { floor[d] };
+        let displaced = |d: usize, h: &[f32]| ps[d] + h[d] * pn[d];
+        // Visits are counted in `u32`; a tessellation too large for that is looked at
+        // in full in every pass.
         let n_edges = tess.detail_edges().len() as u32;
-        let counted =
-            u64::from(n_edges) * u64::from(params.length_passes) < u64::from(u32::MAX) && params.skip_settled_edges;
-        for pass in 0..params.length_passes {
+        let counted = u64::from(n_edges) * u64::from(passes.end) < u64::from(u32::MAX) && params.skip_settled_edges;
+        for pass in passes {
             for (e, &[a, b]) in tess.detail_edges().iter().enumerate() {
                 let (a, b) = (a as usize, b as usize);
                 let visit = pass.wrapping_mul(n_edges).wrapping_add(e as u32 + 1);
@@ -710,8 +842,8 @@ impl Wrinkles {
                 let disc = an * an - r.norm_squared() + limit * limit;
                 let fit = if disc >= 0.0 { -an + disc.sqrt() } else { self.h[lo] };
                 let excess = (self.h[hi] - fit.max(self.h[lo])).max(0.0);
-                let hi_fixed = params.pin_coarse && hi < tess.n_coarse();
-                let lo_fixed = params.pin_coarse && lo < tess.n_coarse();
+                let hi_fixed = self.held[hi] || params.pin_coarse && hi < tess.n_coarse();
+                let lo_fixed = self.held[lo] || params.pin_coarse && lo < tess.n_coarse();
                 let (down, up) = match (hi_fixed, lo_fixed) {
                     (true, true) => (0.0, 0.0),
                     (true, false) => (0.0, excess),
@@ -724,78 +856,18 @@ impl Wrinkles {
                     }
                 };
                 let new_hi = (self.h[hi] - down).max(floor_of(hi));
-                let up = up + (down - (self.h[hi] - new_hi));
+                // What the floor keeps the higher end from, the lower takes, unless held.
+                let up = if self.held[lo] { up } else { up + (down - (self.h[hi] - new_hi)) };
                 self.h[hi] = new_hi;
                 self.h[lo] += up;
                 self.positions[hi] = displaced(hi, &self.h);
                 self.positions[lo] = displaced(lo, &self.h);
                 self.changed_at[hi] = visit;
                 self.changed_at[lo] = visit;
+                corrected += 1;
             }
         }
-        // "Stretched" is judged on the PN base surface: the cloth itself is longer than
-        // rest along every edge. On the wrinkled surface (ΔLE of eq. 8 to the letter)
-        // a face whose wrinkles have just restored its length reads as stretched, is
-        // flattened, regrows, and flickers: the still compressed strip cycled by 19 mm
-        // per frame. A stretched edge between flattened faces (or a flattened face and
-        // the garment's border) is flattened with them; otherwise its vertices keep
-        // what the faces lost, and eq. 11 may never bring them down.
-        self.edge_flat.fill(0);
-        for f in 0..tess.n_faces() {
-            if tess.face_edges(f).iter().all(|&e| self.base_stretched[e as usize]) {
-                stats.flattened_faces += 1;
-                for &d in tess.face_interior(f) {
-                    let d = d as usize;
-                    self.h[d] = floor_of(d);
-                    self.positions[d] = displaced(d, &self.h);
-                }
-                for &e in tess.face_edges(f) {
-                    self.edge_flat[e as usize] += 1;
-                }
-            }
-        }
-        for e in 0..tess.edges().len() {
-            if self.edge_flat[e] > 0 && self.edge_flat[e] == self.edge_faces[e] {
-                tess.edge_chain(e, &mut self.chain);
-                let m = self.chain.len() - 1;
-                for &d in &self.chain[1..m] {
-                    let d = d as usize;
-                    self.h[d] = floor_of(d);
-                    self.positions[d] = displaced(d, &self.h);
-                }
-            }
-        }
-
-        // A vertex whose PN normal vanished (every coarse face around it has collapsed
-        // to no area) has no direction to rise along: eq. 11 keeps raising it, as no
-        // height changes a length, and nothing bounds it. Held at its floor, it cannot
-        // come back metres high when the cloth opens again (measured on the strip
-        // collapsed to a line for 4 s: heights of 6.6 m, a detail vertex 4.4 m away one
-        // frame after it reopened).
-        // (`positions` has followed every height since M12 began.)
-        for d in 0..nd {
-            if !(pn[d].norm_squared() >= 0.25) {
-                self.h[d] = floor_of(d);
-                self.positions[d] = displaced(d, &self.h);
-                stats.without_normal += 1;
-            }
-        }
-        if let Some(ratio) = params.min_area_ratio {
-            let pinned = |d: usize| params.pin_coarse && d < tess.n_coarse();
-            let floors = |d: usize| if pinned(d) { None } else { Some(floor_of(d)) };
-            let surface = Displaced { ps, pn, h: &mut self.h, positions: &mut self.positions };
-            (stats.unfolded, stats.folded_at_floor) = self.guard.run(tess, surface, ratio, floors);
-        }
-        let mut sum_h = 0.0f64;
-        for &h in &self.h {
-            stats.max_height_m = stats.max_height_m.max(h);
-            if h > 0.0 {
-                stats.raised += 1;
-            }
-            sum_h += f64::from(h);
-        }
-        stats.mean_height_m = (sum_h / nd.max(1) as f64) as f32;
-        Ok(stats)
+        corrected
     }
 
     /// Applies the detail penetration clearances of this frame
@@ -942,6 +1014,15 @@ impl FoldGuard {
 
 /// The displaced surface the fold guard edits: PN positions and normals, heights, and
 /// the displaced positions `ps + h pn` kept in step with the heights.
+/// The surface the heights displace, for M12's passes: `P_smoothed`, its normals
+/// `n_i` and the penetration floors (empty: none).
+#[derive(Clone, Copy)]
+struct Base<'a> {
+    ps: &'a [Vec3],
+    pn: &'a [Vec3],
+    floor: &'a [f32],
+}
+
 struct Displaced<'a> {
     ps: &'a [Vec3],
     pn: &'a [Vec3],
