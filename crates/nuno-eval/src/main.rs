@@ -161,10 +161,30 @@ type TimeChart<'a, 'b> = plotters::chart::ChartContext<
     >,
 >;
 
-/// The 60 and 30 fps frame budgets, dashed and named, on a time chart reaching
-/// `ms_max` and `y_max`.
-fn draw_budgets(chart: &mut TimeChart<'_, '_>, ms_max: f64, y_max: f64) -> anyhow::Result<()> {
+/// A time chart on `panel`: `label` over it and up its side, ms per frame (log) from
+/// `ms.0` to `ms.1` along, 0 to `y_max` up, the 60 and 30 fps frame budgets dashed and
+/// named.
+fn time_chart<'a, 'b>(
+    panel: &'a Page<'b>,
+    label: &str,
+    ms: (f64, f64),
+    y_max: f64,
+) -> anyhow::Result<TimeChart<'a, 'b>> {
     use plotters::prelude::*;
+    let (ms_min, ms_max) = ms;
+    let mut chart = ChartBuilder::on(panel)
+        .caption(label, ("sans-serif", 16))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d((ms_min..ms_max).log_scale(), 0f64..y_max)?;
+    chart
+        .configure_mesh()
+        .x_desc("ms per frame (log)")
+        .y_desc(label)
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .max_light_lines(3)
+        .draw()?;
     for (budget, name) in [(1000.0 / 60.0, "60 fps"), (1000.0 / 30.0, "30 fps")] {
         if budget < ms_max {
             chart.draw_series(DashedLineSeries::new(
@@ -180,7 +200,7 @@ fn draw_budgets(chart: &mut TimeChart<'_, '_>, ms_max: f64, y_max: f64) -> anyho
             )))?;
         }
     }
-    Ok(())
+    Ok(chart)
 }
 
 fn main() -> anyhow::Result<()> {

@@ -72,6 +72,8 @@ struct BodyContacts<'a> {
     /// This substep's contacts, kept through its iterations.
     found: Vec<peer::Contact>,
     queries: u64,
+    /// Time spent fitting the oracle and finding contacts (s).
+    busy_s: f64,
 }
 
 impl BodyContacts<'_> {
@@ -87,9 +89,11 @@ impl BodyContacts<'_> {
     /// refined on the blended body around its answer, let the skirt through: 73.5 mm
     /// deep against 0.9 mm, the body moving up to 3 cm a frame in the blend-in.)
     fn set_blend(&mut self, blend: f32) {
+        let started = Instant::now();
         self.now.clear();
         self.now.extend(self.before.iter().zip(&self.after).map(|(a, b)| a + blend * (b - a)));
         self.oracle.refit(&self.now);
+        self.busy_s += started.elapsed().as_secs_f64();
     }
 
     /// The contact plane of a particle at `q` within reach of the body, if any.
@@ -134,6 +138,7 @@ impl peer::ContactSource for BodyContacts<'_> {
     ) -> Result<(), peer::ClothError> {
         // The planes found at the substep's start hold through its iterations (the
         // cloth moves millimetres within a substep, the reach is a centimetre).
+        let started = Instant::now();
         if stage != peer::ContactStage::Iteration {
             self.found.clear();
             for (i, &p) in positions.iter().enumerate() {
@@ -145,6 +150,7 @@ impl peer::ContactSource for BodyContacts<'_> {
             }
         }
         out.extend_from_slice(&self.found);
+        self.busy_s += started.elapsed().as_secs_f64();
         Ok(())
     }
 }
@@ -153,6 +159,9 @@ impl peer::ContactSource for BodyContacts<'_> {
 #[derive(Clone, Copy, Debug, Default)]
 struct Frame {
     ms: f64,
+    /// Of `ms`, the time spent on the body: nuno's proximity, collision and detail
+    /// penetration stages; the peer's contact source (the oracle's fits and queries).
+    contact_ms: f64,
     deepest_mm: f32,
     /// Vertices deeper than 2 mm.
     deep: usize,
@@ -290,6 +299,7 @@ struct Summary {
     vertices: usize,
     frames: usize,
     ms: f64,
+    contact_ms: f64,
     deepest_mm: f32,
     frames_deeper_2mm: usize,
     vertices_deeper_2mm: f64,
@@ -313,6 +323,7 @@ fn summarise(label: (String, String), vertices: usize, frames: &[Frame], failed:
         vertices,
         frames: frames.len(),
         ms: frames.iter().map(|f| f.ms).sum::<f64>() / n as f64,
+        contact_ms: frames.iter().map(|f| f.contact_ms).sum::<f64>() / n as f64,
         deepest_mm: frames.iter().map(|f| f.deepest_mm).fold(0.0, f32::max),
         frames_deeper_2mm: frames.iter().filter(|f| f.deep > 0).count(),
         vertices_deeper_2mm: frames.iter().map(|f| f.deep as f64).sum::<f64>() / n as f64,
@@ -342,60 +353,67 @@ pub(crate) fn run(out: &Path, garment: &str, seconds: f64, levels: &[u32], subst
             eprintln!("{:?}", rows.last());
         }
     }
-    let mut md = String::from(
-        "| method | visible vertices | ms per frame | deepest vertex | frames with a vertex > 2 mm | peak edge strain | 99th percentile edge strain | edges stretched > 10% | area / rest area | mean curvature | frames |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
-    );
-    let mut csv = String::from(
-        "method,visible_vertices,ms_per_frame,deepest_mm,frames_deeper_2mm,vertices_deeper_2mm_per_frame,peak_edge_strain_pct,p99_edge_strain_pct,edges_over_10pct_pct,area_ratio,mean_curvature_per_m,frames,failed\n",
-    );
-    for r in &rows {
-        let frames = match &r.failed {
-            Some(why) => format!("{} ({why})", r.frames),
-            None => r.frames.to_string(),
-        };
-        if r.frames == 0 {
-            writeln!(md, "| {} | {} | – | – | – | – | – | – | – | – | {frames} |", r.label, r.vertices)?;
-        } else {
-            writeln!(
-                md,
-                "| {} | {} | {:.1} | {:.1} mm | {} | {:.1}% | {:.1}% | {:.2}% | {:.3} | {:.1} /m | {frames} |",
-                r.label,
-                r.vertices,
-                r.ms,
-                r.deepest_mm,
-                r.frames_deeper_2mm,
-                100.0 * r.max_strain,
-                100.0 * r.p99_strain,
-                100.0 * r.over_10pct,
-                r.area_ratio,
-                r.mean_curvature,
-            )?;
-        }
-        writeln!(
-            csv,
-            "{},{},{:.2},{:.2},{},{:.2},{:.2},{:.2},{:.3},{:.4},{:.2},{},{}",
-            r.label,
-            r.vertices,
-            r.ms,
-            r.deepest_mm,
-            r.frames_deeper_2mm,
-            r.vertices_deeper_2mm,
-            100.0 * r.max_strain,
-            100.0 * r.p99_strain,
-            100.0 * r.over_10pct,
-            r.area_ratio,
-            r.mean_curvature,
-            r.frames,
-            r.failed.as_deref().unwrap_or("")
-        )?;
-    }
+    let (md, csv) = table(&rows);
+    let mut md = md;
     writeln!(
         md,
-        "\n{garment} on CMU 02_01, {seconds} s after the 1 s blend-in (frames measured after it). Times per frame on one core: the garment's stages (nuno: coarse and surface; the peer: its solver, its contact queries and the oracle's refit); the machine is shared, so compare rows of one table. Depth by the exact oracle of the body parts nuno's garment collides with (the peer's contacts come from the same parts). Strain and area against each method's own rest: the peer's mesh at rest, nuno's detail surface on the PN surface of its cage at rest. Mean curvature: half the sum over interior edges of dihedral angle times length, over the area (frame means)."
+        "\n{garment} on CMU 02_01, {seconds} s after the 1 s blend-in (frames measured after it). Times per frame on one core: the garment's stages (nuno: coarse and surface; the peer: its solver, its contact queries and the oracle's refits), and of that the body (nuno: proximity, collision and detail penetration; the peer: the oracle's refit every substep and its queries); the machine is shared, so compare rows of one table. Depth by the exact oracle of the body parts nuno's garment collides with (the peer's contacts come from the same parts). Strain and area against each method's own rest: the peer's mesh at rest, nuno's detail surface on the PN surface of its cage at rest. Mean curvature: half the sum over interior edges of dihedral angle times length, over the area (frame means)."
     )?;
     std::fs::write(out.join("peer.md"), md)?;
     std::fs::write(out.join("peer.csv"), csv)?;
     chart(&out.join("peer.svg"), garment, &rows)
+}
+
+/// One column of the tables: its Markdown and CSV headers, and a run's cells in each.
+type Column = (&'static str, &'static str, fn(&Summary) -> (String, String));
+
+/// The columns after the method's name.
+const COLUMNS: [Column; 12] = [
+    ("visible vertices", "visible_vertices", |r| (r.vertices.to_string(), r.vertices.to_string())),
+    ("ms per frame", "ms_per_frame", |r| (format!("{:.1}", r.ms), format!("{:.2}", r.ms))),
+    ("of which the body", "body_ms_per_frame", |r| (format!("{:.1}", r.contact_ms), format!("{:.2}", r.contact_ms))),
+    ("deepest vertex", "deepest_mm", |r| (format!("{:.1} mm", r.deepest_mm), format!("{:.2}", r.deepest_mm))),
+    ("frames with a vertex > 2 mm", "frames_deeper_2mm", |r| {
+        (r.frames_deeper_2mm.to_string(), r.frames_deeper_2mm.to_string())
+    }),
+    ("vertices > 2 mm per frame", "vertices_deeper_2mm_per_frame", |r| {
+        (format!("{:.1}", r.vertices_deeper_2mm), format!("{:.2}", r.vertices_deeper_2mm))
+    }),
+    ("peak edge strain", "peak_edge_strain_pct", |r| pct(r.max_strain.into(), 1)),
+    ("99th percentile edge strain", "p99_edge_strain_pct", |r| pct(r.p99_strain, 1)),
+    ("edges stretched > 10%", "edges_over_10pct_pct", |r| pct(r.over_10pct, 2)),
+    ("area / rest area", "area_ratio", |r| (format!("{:.3}", r.area_ratio), format!("{:.4}", r.area_ratio))),
+    ("mean curvature", "mean_curvature_per_m", |r| {
+        (format!("{:.1} /m", r.mean_curvature), format!("{:.3}", r.mean_curvature))
+    }),
+    ("frames", "frames", |r| (r.frames.to_string(), r.frames.to_string())),
+];
+
+/// A share as a percentage: `digits` decimals in Markdown, one more in CSV.
+fn pct(share: f64, digits: usize) -> (String, String) {
+    (format!("{:.*}%", digits, 100.0 * share), format!("{:.*}", digits + 1, 100.0 * share))
+}
+
+/// The runs as a Markdown table and a CSV file (names and failures quoted). A run that
+/// measured no frame has dashes for figures, and says why.
+fn table(rows: &[Summary]) -> (String, String) {
+    let mut md = format!("| method | {} | ended early |\n|---|", COLUMNS.map(|c| c.0).join(" | "));
+    md.push_str(&"---|".repeat(COLUMNS.len() + 1));
+    md.push('\n');
+    let mut csv = format!("method,{},failed\n", COLUMNS.map(|c| c.1).join(","));
+    for r in rows {
+        let cells = COLUMNS.map(|c| (c.2)(r));
+        let shown = |k: usize, cell: &str| {
+            if r.frames == 0 && k != 0 && k + 1 != COLUMNS.len() { "–".to_string() } else { cell.to_string() }
+        };
+        let md_cells: Vec<String> = cells.iter().enumerate().map(|(k, c)| shown(k, &c.0)).collect();
+        let why = r.failed.as_deref().unwrap_or("");
+        md.push_str(&format!("| {} | {} | {why} |\n", r.label, md_cells.join(" | ")));
+        let quoted = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+        let csv_cells: Vec<&str> = cells.iter().map(|c| c.1.as_str()).collect();
+        csv.push_str(&format!("{},{},{}\n", quoted(&r.label), csv_cells.join(","), quoted(why)));
+    }
+    (md, csv)
 }
 
 /// Time per frame against the share of stretched edges and against the mean curvature,
@@ -416,20 +434,7 @@ fn chart(path: &Path, garment: &str, rows: &[Summary]) -> anyhow::Result<()> {
     ];
     for (panel, (label, value)) in body.split_evenly((1, 2)).iter().zip(panels) {
         let y_max = rows.iter().map(|r| value(r)).fold(1.0f64, f64::max) * 1.3;
-        let mut chart = ChartBuilder::on(panel)
-            .caption(label, ("sans-serif", 16))
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(56)
-            .build_cartesian_2d((ms_min..ms_max).log_scale(), 0f64..y_max)?;
-        chart
-            .configure_mesh()
-            .x_desc("ms per frame (log)")
-            .y_desc(label)
-            .x_label_formatter(&|x| format!("{x:.0}"))
-            .max_light_lines(3)
-            .draw()?;
-        crate::draw_budgets(&mut chart, ms_max, y_max)?;
+        let mut chart = crate::time_chart(panel, label, (ms_min, ms_max), y_max)?;
         for r in &rows {
             let at = (r.ms, value(r));
             let (c, ours) =
@@ -499,6 +504,8 @@ fn nuno_run(garment: &str, frames: Frames) -> anyhow::Result<Summary> {
         positions.extend_from_slice(scene.garments()[0].detail_surface().context("surface")?.positions());
         let mut m = measure(scene.region_oracle(0), &positions, &shape, &mut scratch);
         m.ms = stages.iter().map(|&s| st.stage_s(s)).sum::<f64>() * 1e3;
+        m.contact_ms =
+            [Stage::Proximity, Stage::Collide, Stage::Penetration].iter().map(|&s| st.stage_s(s)).sum::<f64>() * 1e3;
         measured.push(m);
     }
     Ok(summarise(nuno_label(), vertices, &measured, None))
@@ -565,11 +572,12 @@ fn peer_run(garment: &str, frames: Frames, segments: u32, substeps: u32) -> anyh
         pinned,
         found: Vec::new(),
         queries: 0,
+        busy_s: 0.0,
     };
     let (mut measured, mut now) = (Vec::new(), Vec::new());
     for f in 0..frames.total {
         scene.step(1.0 / 60.0)?;
-        let started = Instant::now();
+        let (started, busy_before) = (Instant::now(), source.busy_s);
         source.next_frame(scene.body_positions());
         for k in 1..=substeps {
             source.set_blend(k as f32 / substeps as f32);
@@ -596,6 +604,7 @@ fn peer_run(garment: &str, frames: Frames, segments: u32, substeps: u32) -> anyh
         }
         let mut m = measure(scene.region_oracle(0), &now, &shape, &mut scratch);
         m.ms = ms;
+        m.contact_ms = (source.busy_s - busy_before) * 1e3;
         measured.push(m);
     }
     eprintln!(
@@ -673,6 +682,26 @@ mod tests {
         let svg = std::fs::read_to_string(&path).expect("written");
         assert!(svg.contains("nuno") && svg.contains("peer ×1, 16") && !svg.contains("peer ×9"), "{}", svg.len());
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_torn_run_shows_dashes_and_why_and_the_csv_quotes_names() {
+        let ok = Summary { label: "nuno".into(), frames: 120, ms: 18.9, vertices: 17352, ..Default::default() };
+        let torn = Summary {
+            label: "peer, ×1, 16".into(),
+            vertices: 886,
+            failed: Some("torn apart in frame 48".into()),
+            ..Default::default()
+        };
+        let (md, csv) = table(&[ok, torn]);
+        let lines: Vec<&str> = md.lines().collect();
+        assert_eq!(lines.len(), 4, "{md}");
+        let cells = |l: &str| l.split('|').count();
+        assert!(lines.iter().all(|l| cells(l) == cells(lines[0])), "every row as wide as the header:\n{md}");
+        assert!(lines[2].contains("| 18.9 |") && lines[2].ends_with("|  |"), "{}", lines[2]);
+        assert!(lines[3].contains("| 886 | – |") && lines[3].contains("| 0 | torn apart in frame 48 |"), "{}", lines[3]);
+        let rows: Vec<&str> = csv.lines().collect();
+        assert!(rows[2].starts_with("\"peer, ×1, 16\",886,") && rows[2].ends_with(",\"torn apart in frame 48\""), "{csv}");
     }
 
     /// Both methods on the long skirt and CMU 02_01 for a few frames of the blend-in:

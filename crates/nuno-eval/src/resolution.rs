@@ -180,20 +180,7 @@ fn chart(path: &Path, points: &[Point]) -> anyhow::Result<()> {
     for (panel, (label, value)) in panels.iter().zip(panels_of) {
         // Headroom for the legend and the budgets' names.
         let y_max = points.iter().map(|p| value(p)).fold(1.0f64, f64::max) * 1.4;
-        let mut chart = ChartBuilder::on(panel)
-            .caption(label, ("sans-serif", 16))
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(56)
-            .build_cartesian_2d((ms_min..ms_max).log_scale(), 0f64..y_max)?;
-        chart
-            .configure_mesh()
-            .x_desc("ms per frame (log)")
-            .y_desc(label)
-            .x_label_formatter(&|x| format!("{x:.0}"))
-            .max_light_lines(3)
-            .draw()?;
-        crate::draw_budgets(&mut chart, ms_max, y_max)?;
+        let mut chart = crate::time_chart(panel, label, (ms_min, ms_max), y_max)?;
         for g in &garments {
             let mine: Vec<&Point> = points.iter().copied().filter(|p| &p.garment == g).collect();
             let c = colour(g);
