@@ -112,6 +112,9 @@ struct Point {
     setting: String,
     /// Whether the cage density varies (else the tessellation level).
     cage_sweep: bool,
+    /// Whether the chart shows it: the tessellation sweep's default level repeats the
+    /// cage sweep's ×1 (one run against the median of several) and is left out.
+    charted: bool,
     /// Coarse and surface stages (ms per frame).
     ms: f64,
     /// Compressed coarse-edge samples not within 5% of rest (%).
@@ -141,9 +144,7 @@ fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
 /// The speed–accuracy chart of `points`: two panels (length missed, deepest detail
 /// vertex) against time per frame.
 fn chart(path: &Path, points: &[Point]) -> anyhow::Result<()> {
-    // The tessellation sweep's 6 segments are the cage sweep's ×1 again (one run
-    // against the median of three): charted once.
-    let points: Vec<&Point> = points.iter().filter(|p| p.cage_sweep || !p.setting.ends_with("n = 6")).collect();
+    let points: Vec<&Point> = points.iter().filter(|p| p.charted).collect();
     let (root, body) = crate::titled_svg(
         path,
         (1500, 600),
@@ -237,6 +238,7 @@ fn row(garment: &str, setting: &str, runs: &[Run], cage_sweep: bool) -> (String,
         garment: name.to_owned(),
         setting: setting.to_owned(),
         cage_sweep,
+        charted: true,
         ms: m(&|r| r.coarse_ms + r.surface_ms),
         length_miss_pct: 100.0 - m(&|r| pct(r.length_within_5pct)),
         deepest_detail_mm: m(&|r| f64::from(r.deepest_detail_mm)),
@@ -284,7 +286,8 @@ pub(crate) fn run(out: &Path, seconds: f64, runs: usize) -> anyhow::Result<()> {
         }
         for segments in [3, 4, 6, 8] {
             let one = run_once(garment, CageChoice::Auto, segments, seconds, 0.0)?;
-            let (m, c, p) = row(garment, &format!("cage ×1, n = {segments}"), &[one], false);
+            let (m, c, mut p) = row(garment, &format!("cage ×1, n = {segments}"), &[one], false);
+            p.charted = segments != TessellationParams::default().segments;
             emit(m, c, p);
         }
     }
@@ -320,6 +323,7 @@ mod tests {
             garment: garment.into(),
             setting: setting.into(),
             cage_sweep: setting.ends_with(", n = 6"),
+            charted: true,
             ms,
             length_miss_pct: miss,
             deepest_detail_mm: deep,
@@ -328,6 +332,7 @@ mod tests {
             point("pants", "cage ×0.5, n = 6", 9.0, 20.0, 8.7),
             point("pants", "cage ×1, n = 4", 11.0, 15.7, 0.0),
             point("helper-skirt", "the garment mesh, n = 6", 22.0, 9.4, 0.8),
+            Point { charted: false, ..point("pants", "cage ×1, n = 7", 12.0, 15.0, 0.0) },
         ];
         let path = dir.join("speed-accuracy.svg");
         chart(&path, &points).expect("charted");
@@ -336,6 +341,7 @@ mod tests {
             svg.contains("<svg") && svg.contains("60 fps") && svg.contains("own mesh") && svg.contains("n = 4"),
             "chart text missing"
         );
+        assert!(!svg.contains("n = 7"), "a point not charted is left out");
         std::fs::remove_dir_all(&dir).ok();
     }
 }
