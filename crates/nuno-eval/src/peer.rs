@@ -345,8 +345,8 @@ pub(crate) fn run(out: &Path, garment: &str, seconds: f64, levels: &[u32], subst
     anyhow::ensure!(substeps.iter().all(|&s| (1..=256).contains(&s)), "--substeps {substeps:?}: each in 1..=256");
     std::fs::create_dir_all(out)?;
     let frames = Frames::after_blend_in(seconds);
-    let mut rows = vec![nuno_run(garment, frames)?];
-    eprintln!("{:?}", rows[0]);
+    let mut rows = nuno_run(garment, frames)?.to_vec();
+    eprintln!("{rows:?}");
     for &level in levels {
         for &n in substeps {
             rows.push(peer_run(garment, frames, level, n)?);
@@ -437,8 +437,11 @@ fn chart(path: &Path, garment: &str, rows: &[Summary]) -> anyhow::Result<()> {
         let mut chart = crate::time_chart(panel, label, (ms_min, ms_max), y_max)?;
         for r in &rows {
             let at = (r.ms, value(r));
-            let (c, ours) =
-                if r.short == "nuno" { (RGBColor(200, 80, 40), true) } else { (RGBColor(40, 90, 200), false) };
+            let (c, ours) = if r.short.starts_with("nuno") {
+                (RGBColor(200, 80, 40), true)
+            } else {
+                (RGBColor(40, 90, 200), false)
+            };
             let style = if ours { c.filled() } else { c.stroke_width(2) };
             chart.draw_series(std::iter::once(Circle::new(at, 5, style)))?;
             chart.draw_series(std::iter::once(Text::new(
@@ -467,52 +470,56 @@ impl Frames {
     }
 }
 
-/// nuno's default pipeline on the garment: its detail surface measured per frame.
-fn nuno_run(garment: &str, frames: Frames) -> anyhow::Result<Summary> {
+/// nuno's default pipeline on the garment: its detail surface measured per frame, and
+/// in the same run its PN surface before wrinkles and pushes (`h = 0`: the coarse
+/// stages and PN only, timed so).
+fn nuno_run(garment: &str, frames: Frames) -> anyhow::Result<[Summary; 2]> {
     let body = nuno::assets::default_body()?;
     let spec = GarmentSpec::new(garment, makehuman_garment(garment)?);
     let params = SceneParams::default();
     let mut scene =
         Scene::new(body, MotionSource::Retargeted(cmu_clip("02_01")?, Default::default()), vec![spec], params)?;
-    let stages = [
-        Stage::Proximity,
-        Stage::Follow,
-        Stage::Integrate,
-        Stage::Collide,
-        Stage::Surface,
-        Stage::Penetration,
-        Stage::Wrinkle,
-        Stage::Normals,
-    ];
+    let coarse = [Stage::Proximity, Stage::Follow, Stage::Integrate, Stage::Collide];
+    let surface = [Stage::Surface, Stage::Penetration, Stage::Wrinkle, Stage::Normals];
     let (shape, vertices) = {
         let ds = scene.garments()[0].detail_surface().context("the surface stage is on")?;
         let tess = ds.tessellation();
         let rest = ds.wrinkles().detail_rest_lengths().to_vec();
         (Shape::new(tess.indices().to_vec(), tess.detail_edges().to_vec(), rest)?, ds.positions().len())
     };
+    let labels = [
+        ("nuno (defaults: the paper's cage density, 6 segments)".to_owned(), "nuno".to_owned()),
+        ("nuno's PN surface, before wrinkles and pushes (h = 0), the same run".to_owned(), "nuno, h = 0".to_owned()),
+    ];
     let mut scratch = Default::default();
-    let (mut measured, mut positions) = (Vec::new(), Vec::new());
+    let (mut measured, mut flat) = (Vec::new(), Vec::new());
+    let ms = |st: &nuno::FrameStats, stages: &[Stage]| stages.iter().map(|&s| st.stage_s(s)).sum::<f64>() * 1e3;
+    let mut failed = None;
     for f in 0..frames.total {
         let st = match scene.step(1.0 / 60.0) {
             Ok(st) => st,
-            Err(e) => return Ok(summarise(nuno_label(), vertices, &measured, Some(format!("frame {f}: {e}")))),
+            Err(e) => {
+                failed = Some(format!("frame {f}: {e}"));
+                break;
+            }
         };
         if f < frames.measured_from {
             continue;
         }
-        positions.clear();
-        positions.extend_from_slice(scene.garments()[0].detail_surface().context("surface")?.positions());
-        let mut m = measure(scene.region_oracle(0), &positions, &shape, &mut scratch);
-        m.ms = stages.iter().map(|&s| st.stage_s(s)).sum::<f64>() * 1e3;
-        m.contact_ms =
-            [Stage::Proximity, Stage::Collide, Stage::Penetration].iter().map(|&s| st.stage_s(s)).sum::<f64>() * 1e3;
+        let ds = scene.garments()[0].detail_surface().context("surface")?;
+        let (shown, base) = (ds.positions().to_vec(), ds.pn().positions.clone());
+        let oracle = scene.region_oracle(0);
+        let mut m = measure(oracle, &shown, &shape, &mut scratch);
+        m.ms = ms(&st, &coarse) + ms(&st, &surface);
+        m.contact_ms = ms(&st, &[Stage::Proximity, Stage::Collide, Stage::Penetration]);
         measured.push(m);
+        let mut m = measure(oracle, &base, &shape, &mut scratch);
+        m.ms = ms(&st, &coarse) + ms(&st, &[Stage::Surface]);
+        m.contact_ms = ms(&st, &[Stage::Proximity, Stage::Collide]);
+        flat.push(m);
     }
-    Ok(summarise(nuno_label(), vertices, &measured, None))
-}
-
-fn nuno_label() -> (String, String) {
-    ("nuno (defaults: the paper's cage density, 6 segments)".into(), "nuno".into())
+    let [ours, pn] = labels;
+    Ok([summarise(ours, vertices, &measured, failed.clone()), summarise(pn, vertices, &flat, failed)])
 }
 
 /// The peer at `segments` per garment edge, `substeps` per frame.
@@ -699,9 +706,16 @@ mod tests {
         let cells = |l: &str| l.split('|').count();
         assert!(lines.iter().all(|l| cells(l) == cells(lines[0])), "every row as wide as the header:\n{md}");
         assert!(lines[2].contains("| 18.9 |") && lines[2].ends_with("|  |"), "{}", lines[2]);
-        assert!(lines[3].contains("| 886 | – |") && lines[3].contains("| 0 | torn apart in frame 48 |"), "{}", lines[3]);
+        assert!(
+            lines[3].contains("| 886 | – |") && lines[3].contains("| 0 | torn apart in frame 48 |"),
+            "{}",
+            lines[3]
+        );
         let rows: Vec<&str> = csv.lines().collect();
-        assert!(rows[2].starts_with("\"peer, ×1, 16\",886,") && rows[2].ends_with(",\"torn apart in frame 48\""), "{csv}");
+        assert!(
+            rows[2].starts_with("\"peer, ×1, 16\",886,") && rows[2].ends_with(",\"torn apart in frame 48\""),
+            "{csv}"
+        );
     }
 
     /// Both methods on the long skirt and CMU 02_01 for a few frames of the blend-in:
@@ -710,8 +724,9 @@ mod tests {
     fn both_methods_run_on_real_data() {
         let garment = "helper-skirt_on_female.obj";
         let frames = Frames { total: 4, measured_from: 1 };
-        let ours = nuno_run(garment, frames).expect("nuno runs");
+        let [ours, pn] = nuno_run(garment, frames).expect("nuno runs");
         let theirs = peer_run(garment, frames, 1, 4).expect("the peer runs");
+        assert!(pn.frames == 3 && pn.ms > 0.0 && pn.ms < ours.ms, "the PN surface, timed without the wrinkles: {pn:?}");
         for r in [&ours, &theirs] {
             assert!(r.failed.is_none() && r.frames == 3, "{r:?}");
             assert!(r.ms > 0.0 && r.deepest_mm < 2.0, "{r:?}");
