@@ -6,14 +6,16 @@
 //! builds the visible surface geometrically; the peer simulates every vertex it shows.
 //! Both are measured the same way on their visible surfaces, frame by frame: how deep
 //! they go into those body parts (the exact oracle), how far their edges stretch past
-//! their rest lengths, and the time per frame on one core.
+//! their rest lengths, their area and mean curvature, and the time per frame on one
+//! core (`docs/peer.md`).
 //!
 //! The peer runs as its crate ships it (stretch compliance 0, bending 1e-4, damping
 //! 0.1/s, 8 iterations per substep), with nuno's friction and detail margin. Its
 //! contacts are planes at the closest body point of every particle within
 //! [`CONTACT_REACH_M`] of the skin, found once per substep by the exact oracle (fitted
-//! to the substep's body) and kept through the substep's iterations. Its garment vertices near nuno's attached particles are
-//! pinned to the body, carried with it. Cloth–cloth contact is off in both.
+//! to the substep's body) and kept through the substep's iterations. Its garment
+//! vertices near nuno's attached particles are pinned to the body, carried with it.
+//! Cloth–cloth contact is off in both.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -61,7 +63,6 @@ fn from_peer(v: peer::Vec3) -> Vec3 {
 struct BodyContacts<'a> {
     surface: &'a BodySurface,
     oracle: Oracle,
-
     before: Vec<Vec3>,
     after: Vec<Vec3>,
     now: Vec<Vec3>,
@@ -211,10 +212,10 @@ impl Shape {
         for (t, tri) in triangles.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                match by_edge.remove(&(a.min(b), a.max(b))) {
+                match by_edge.remove(&key(a, b)) {
                     Some(other) => hinges.push([other, t as u32, a, b]),
                     None => {
-                        by_edge.insert((a.min(b), a.max(b)), t as u32);
+                        by_edge.insert(key(a, b), t as u32);
                     }
                 }
             }
@@ -338,7 +339,7 @@ fn summarise(label: (String, String), vertices: usize, frames: &[Frame], failed:
 
 /// Runs nuno and the peer on `garment` over CMU 02_01 for `seconds` after the
 /// blend-in, the peer at each of `levels` (segments per garment edge) with each of
-/// `substeps` per frame; writes `peer.md` and `peer.csv` to `out`.
+/// `substeps` per frame; writes `peer.md`, `peer.csv` and the chart `peer.svg` to `out`.
 pub(crate) fn run(out: &Path, garment: &str, seconds: f64, levels: &[u32], substeps: &[u32]) -> anyhow::Result<()> {
     anyhow::ensure!(seconds > 0.0 && seconds.is_finite(), "--seconds {seconds}: must be positive");
     anyhow::ensure!(levels.iter().all(|&l| (1..=8).contains(&l)), "--levels {levels:?}: each in 1..=8");
@@ -353,8 +354,7 @@ pub(crate) fn run(out: &Path, garment: &str, seconds: f64, levels: &[u32], subst
             eprintln!("{:?}", rows.last());
         }
     }
-    let (md, csv) = table(&rows);
-    let mut md = md;
+    let (mut md, csv) = table(&rows);
     writeln!(
         md,
         "\n{garment} on CMU 02_01, {seconds} s after the 1 s blend-in (frames measured after it). Times per frame on one core: the garment's stages (nuno: coarse and surface; the peer: its solver, its contact queries and the oracle's refits), and of that the body (nuno: proximity, collision and detail penetration; the peer: the oracle's refit every substep and its queries); the machine is shared, so compare rows of one table. Depth by the exact oracle of the body parts nuno's garment collides with (the peer's contacts come from the same parts). Strain and area against each method's own rest: the peer's mesh at rest, nuno's detail surface on the PN surface of its cage at rest. Mean curvature: half the sum over interior edges of dihedral angle times length, over the area (frame means)."
