@@ -561,7 +561,8 @@ impl Wrinkles {
         }
 
         // M10.1: length deficit per coarse edge on last frame's displaced surface.
-        let displaced = |d: usize, h: &[f32]| ps[d] + h[d] * pn[d];
+        let base = Base { ps, pn, floor };
+        let displaced = |d: usize, h: &[f32]| base.displaced(d, h);
         self.vertex_deficit.fill(0.0);
         self.vertex_squeeze.fill((0.0, 0));
         for e in 0..tess.edges().len() {
@@ -680,7 +681,7 @@ impl Wrinkles {
         }
 
         // M12 in order (never below the penetration floor).
-        let floor_of = |d: usize| if floor.is_empty() { 0.0 } else { floor[d] };
+        let floor_of = |d: usize| base.floor_of(d);
         for (d, h) in self.h.iter_mut().enumerate() {
             *h = h.max(0.0).max(floor_of(d));
             self.positions[d] = ps[d] + *h * pn[d];
@@ -692,8 +693,7 @@ impl Wrinkles {
         // to the bit; that scene's wrinkle step, replayed, 2.10 → 2.00 ms).
         self.changed_at.fill(0);
         self.held.fill(false);
-        let surface = Base { ps, pn, floor };
-        self.length_passes(tess, &surface, params, 0..params.length_passes, &mut stats);
+        self.length_passes(tess, &base, params, 0..params.length_passes, &mut stats);
         // "Stretched" is judged on the PN base surface: the cloth itself is longer than
         // rest along every edge. On the wrinkled surface (ΔLE of eq. 8 to the letter)
         // a face whose wrinkles have just restored its length reads as stretched, is
@@ -739,9 +739,8 @@ impl Wrinkles {
                     *c = just_changed;
                 }
             }
-            let surface = Base { ps, pn, floor };
             for pass in first..first + RECONCILE_PASSES {
-                if self.length_passes(tess, &surface, params, pass..pass + 1, &mut stats) == 0 {
+                if self.length_passes(tess, &base, params, pass..pass + 1, &mut stats) == 0 {
                     break;
                 }
             }
@@ -792,10 +791,8 @@ impl Wrinkles {
         passes: std::ops::Range<u32>,
         stats: &mut WrinkleStats,
     ) -> usize {
-        let Base { ps, pn, floor } = *base;
+        let Base { ps, pn, .. } = *base;
         let mut corrected = 0;
-        let floor_of = |d: usize| if floor.is_empty() { 0.0 } else { floor[d] };
-        let displaced = |d: usize, h: &[f32]| ps[d] + h[d] * pn[d];
         // Visits are counted in `u32`; a tessellation too large for that is looked at
         // in full in every pass.
         let n_edges = tess.detail_edges().len() as u32;
@@ -855,13 +852,13 @@ impl Wrinkles {
                         (excess - up, up)
                     }
                 };
-                let new_hi = (self.h[hi] - down).max(floor_of(hi));
+                let new_hi = (self.h[hi] - down).max(base.floor_of(hi));
                 // What the floor keeps the higher end from, the lower takes, unless held.
                 let up = if self.held[lo] { up } else { up + (down - (self.h[hi] - new_hi)) };
                 self.h[hi] = new_hi;
                 self.h[lo] += up;
-                self.positions[hi] = displaced(hi, &self.h);
-                self.positions[lo] = displaced(lo, &self.h);
+                self.positions[hi] = base.displaced(hi, &self.h);
+                self.positions[lo] = base.displaced(lo, &self.h);
                 self.changed_at[hi] = visit;
                 self.changed_at[lo] = visit;
                 corrected += 1;
@@ -1012,10 +1009,8 @@ impl FoldGuard {
     }
 }
 
-/// The displaced surface the fold guard edits: PN positions and normals, heights, and
-/// the displaced positions `ps + h pn` kept in step with the heights.
-/// The surface the heights displace, for M12's passes: `P_smoothed`, its normals
-/// `n_i` and the penetration floors (empty: none).
+/// The surface the heights displace: `P_smoothed`, its normals `n_i` and the
+/// penetration floors (empty: none).
 #[derive(Clone, Copy)]
 struct Base<'a> {
     ps: &'a [Vec3],
@@ -1023,6 +1018,20 @@ struct Base<'a> {
     floor: &'a [f32],
 }
 
+impl Base<'_> {
+    /// Detail vertex `d`'s penetration floor (m; 0 without floors).
+    fn floor_of(&self, d: usize) -> f32 {
+        if self.floor.is_empty() { 0.0 } else { self.floor[d] }
+    }
+
+    /// Detail vertex `d` displaced by its height in `h`: `P_smoothed + h n_i`.
+    fn displaced(&self, d: usize, h: &[f32]) -> Vec3 {
+        self.ps[d] + h[d] * self.pn[d]
+    }
+}
+
+/// The displaced surface the fold guard edits: PN positions and normals, heights, and
+/// the displaced positions `ps + h pn` kept in step with the heights.
 struct Displaced<'a> {
     ps: &'a [Vec3],
     pn: &'a [Vec3],
