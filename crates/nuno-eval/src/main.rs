@@ -70,10 +70,10 @@ enum Command {
         runs: usize,
     },
     /// nuno beside a full simulation of the garment by a peer solver
-    /// (rapier-cloth-core's XPBD) on CMU 02_01: depth, stretch and time per frame, the
-    /// peer at several resolutions (needs the shared data).
+    /// (rapier-cloth-core's XPBD) on CMU 02_01: depth, stretch, area, curvature and time
+    /// per frame, the peer at several resolutions (needs the shared data).
     Peer {
-        /// Output folder (`peer.csv`, `peer.md`).
+        /// Output folder (`peer.csv`, `peer.md`, `peer.svg`).
         #[arg(long, default_value = "docs/peer")]
         out: PathBuf,
         /// The shared garment (a file of `garments/makehuman-on-female/`).

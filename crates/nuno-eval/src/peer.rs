@@ -235,6 +235,12 @@ fn area_normal(p: &[Vec3], [a, b, c]: [u32; 3]) -> (f32, Vec3) {
 /// `oracle`); `scratch` holds per-edge strains and per-triangle normals between calls.
 fn measure(oracle: &Oracle, positions: &[Vec3], shape: &Shape, scratch: &mut (Vec<f32>, Vec<Vec3>)) -> Frame {
     let mut f = shape_stats(positions, shape, scratch);
+    measure_depth(oracle, positions, &mut f);
+    f
+}
+
+/// The depth part of [`measure`], into `f`.
+fn measure_depth(oracle: &Oracle, positions: &[Vec3], f: &mut Frame) {
     for &p in positions {
         let a = oracle.query(p);
         if a.inside {
@@ -242,7 +248,6 @@ fn measure(oracle: &Oracle, positions: &[Vec3], shape: &Shape, scratch: &mut (Ve
             f.deep += usize::from(a.distance > 0.002);
         }
     }
-    f
 }
 
 /// The stretch, area and curvature part of [`measure`].
@@ -493,6 +498,7 @@ fn nuno_run(garment: &str, frames: Frames) -> anyhow::Result<[Summary; 2]> {
     ];
     let mut scratch = Default::default();
     let (mut measured, mut flat) = (Vec::new(), Vec::new());
+    let (mut shown, mut base) = (Vec::new(), Vec::new());
     let ms = |st: &nuno::FrameStats, stages: &[Stage]| stages.iter().map(|&s| st.stage_s(s)).sum::<f64>() * 1e3;
     let mut failed = None;
     for f in 0..frames.total {
@@ -507,7 +513,11 @@ fn nuno_run(garment: &str, frames: Frames) -> anyhow::Result<[Summary; 2]> {
             continue;
         }
         let ds = scene.garments()[0].detail_surface().context("surface")?;
-        let (shown, base) = (ds.positions().to_vec(), ds.pn().positions.clone());
+        // Copied, as the oracle borrows the scene: into buffers kept across frames.
+        shown.clear();
+        shown.extend_from_slice(ds.positions());
+        base.clear();
+        base.extend_from_slice(&ds.pn().positions);
         let oracle = scene.region_oracle(0);
         let mut m = measure(oracle, &shown, &shape, &mut scratch);
         m.ms = ms(&st, &coarse) + ms(&st, &surface);
@@ -571,7 +581,8 @@ fn peer_run(garment: &str, frames: Frames, segments: u32, substeps: u32) -> anyh
     let gravity = peer::Vec3::new(0.0, -9.81, 0.0);
     let mut source = BodyContacts {
         surface: &surface,
-        oracle: Oracle::new(&surface, &rest_body)?,
+        // Refitted to the body of each substep.
+        oracle: rest_oracle,
         before: rest_body.clone(),
         after: rest_body.clone(),
         now: Vec::new(),
@@ -601,15 +612,15 @@ fn peer_run(garment: &str, frames: Frames, segments: u32, substeps: u32) -> anyh
         now.clear();
         now.extend(cloth.positions().iter().map(|&p| from_peer(p)));
         // The peer reports no failure of its own when contacts tear the cloth apart.
-        let torn = shape_stats(&now, &shape, &mut scratch).p99_strain;
-        if !(torn <= TORN_P99_STRAIN) {
-            let why = format!("torn apart in frame {f}: 1% of its edges past {:.0}% strain", 100.0 * torn);
+        let mut m = shape_stats(&now, &shape, &mut scratch);
+        if !(m.p99_strain <= TORN_P99_STRAIN) {
+            let why = format!("torn apart in frame {f}: 1% of its edges past {:.0}% strain", 100.0 * m.p99_strain);
             return Ok(summarise(label, positions.len(), &measured, Some(why)));
         }
         if f < frames.measured_from {
             continue;
         }
-        let mut m = measure(scene.region_oracle(0), &now, &shape, &mut scratch);
+        measure_depth(scene.region_oracle(0), &now, &mut m);
         m.ms = ms;
         m.contact_ms = (source.busy_s - busy_before) * 1e3;
         measured.push(m);
